@@ -1,0 +1,1048 @@
+//! The three-shoe centrifugal clutch, quasi-static (physics.md §1–2 and §6).
+//!
+//! Each shoe is a rigid body hinged at its pin A, a distance `a` from the clutch centre O. It turns
+//! with its carrier at the carrier's absolute speed ω_s. Centrifugal force swings it out against a
+//! spring (linked to the neighbouring shoe) and a rubber damper block; once the lining touches the
+//! drum the remaining moment presses it on, and the long-shoe drum-brake theory (Shigley ch. 16)
+//! turns that moment into a peak pressure and a friction torque.
+//!
+//! Everything here is SI: metres, kilograms, seconds, radians, newtons. Angles θ of the lining are
+//! measured at O from the line O→A.
+
+use std::f64::consts::PI;
+
+/// Whether friction helps (energizing, leading shoe) or fights (de-energizing, trailing shoe)
+/// the applied moment that presses a shoe against the drum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ShoeAction {
+    /// Self-energizing shoe, ε = +1: the friction moment adds to the applied moment.
+    Energizing,
+    /// Self-de-energizing shoe, ε = −1: the friction moment opposes the applied moment.
+    Deenergizing,
+}
+
+impl ShoeAction {
+    /// The sign ε of the friction moment in the shoe equilibrium ΔM = M_N − ε·M_f.
+    pub fn epsilon(self) -> f64 {
+        match self {
+            ShoeAction::Energizing => 1.0,
+            ShoeAction::Deenergizing => -1.0,
+        }
+    }
+}
+
+/// Which friction coefficient applies: sticking (static) or sliding (dynamic).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Friction {
+    /// μ_s: the capacity of a clutch that is stuck.
+    Static,
+    /// μ_d: the torque of a clutch that slips.
+    Dynamic,
+}
+
+/// Corrections of the source's physics (physics.md §6). All default to off, which reproduces the
+/// authors' model and their published numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Corrections {
+    /// Use the spring arm from virtual work on the linkage, dL/dφ = r_s1 − r_s2, instead of the
+    /// source's r_s1 + r_s2.
+    pub virtual_work_spring_arm: bool,
+    /// Treat the rubber block as Coulomb friction that carries no moment once the shoe rests on
+    /// the drum (the source keeps applying F_rbr·d in contact). This makes the pressure jump at
+    /// contact: the torque is no longer continuous there.
+    pub rubber_block_released_in_contact: bool,
+    /// Let the rubber block oppose the shoe's motion both ways, so a shoe that touched the drum
+    /// leaves it only at sqrt((F_spr,c·arm − F_rbr·d)/(m·r_cm·c)), below the contact speed.
+    pub disengagement_hysteresis: bool,
+}
+
+/// The spring linkage between a shoe and its neighbour (physics.md §1). These four lengths are
+/// the spring's own installation and are not changed by the geometry scale. Metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linkage {
+    /// L_A: the shoe's own spring anchor S1 to its pin A.
+    pub own_anchor: f64,
+    /// L_B: the neighbour's anchor S2 (on its heel) to the neighbouring pin B.
+    pub neighbour_anchor: f64,
+    /// |A S2|: pin A to the neighbour's anchor S2, at rest.
+    pub pin_to_neighbour_anchor: f64,
+    /// L0: the spring's length at rest (installed, pre-extended).
+    pub rest_length: f64,
+}
+
+impl Linkage {
+    /// The source's linkage: L_A = 52 mm, L_B = 12.5 mm, |A S2| = 71 mm, L0 = 38 mm.
+    pub fn paper() -> Self {
+        Linkage {
+            own_anchor: 52e-3,
+            neighbour_anchor: 12.5e-3,
+            pin_to_neighbour_anchor: 71e-3,
+            rest_length: 38e-3,
+        }
+    }
+}
+
+/// How the spring extension at contact is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpringExtension {
+    /// From the linkage trigonometry of physics.md §2.
+    Linkage(Linkage),
+    /// Given directly (m, nominal, scaled with the geometry): for clutches whose linkage is not
+    /// known. The extension is taken as proportional to the shoe's swing angle.
+    AtContact(f64),
+}
+
+/// The clutch as specified: nominal (geometry scale 1) dimensions in SI units, plus the scale.
+///
+/// [`ClutchParams::paper`] gives the source's clutch; [`Clutch::new`] validates it and derives
+/// everything else.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClutchParams {
+    /// n: number of shoes.
+    pub shoes: u32,
+    /// m: mass of one shoe, kg.
+    pub shoe_mass: f64,
+    /// b: lining width, m.
+    pub lining_width: f64,
+    /// θ1: heel angle of the lining at O from O→A, rad.
+    pub lining_start: f64,
+    /// θ2: toe angle of the lining at O from O→A, rad.
+    pub lining_end: f64,
+    /// a: pin A to the clutch centre O, m.
+    pub pin_radius: f64,
+    /// r_cm: shoe centre of mass to O, m.
+    pub shoe_cm_radius: f64,
+    /// c: perpendicular distance from the pin to the line of the centrifugal force, m.
+    pub centrifugal_arm: f64,
+    /// r_s1: perpendicular distance from the pin to the shoe's own spring force line, m.
+    pub spring_arm_own: f64,
+    /// r_s2: perpendicular distance from the pin to the neighbour spring's force line, m.
+    pub spring_arm_neighbour: f64,
+    /// F_rbr: friction force of the rubber damper block, N.
+    pub rubber_block_force: f64,
+    /// d: perpendicular distance from the pin to the rubber-block friction force, m.
+    pub rubber_block_arm: f64,
+    /// r: drum inner radius, m.
+    pub drum_radius: f64,
+    /// μ_s: static friction coefficient of lining on drum.
+    pub mu_static: f64,
+    /// μ_d: dynamic friction coefficient of lining on drum.
+    pub mu_dynamic: f64,
+    /// F_pre: nominal spring preload at geometry scale 1, N.
+    pub spring_preload: f64,
+    /// k: spring rate, N/m. `None` couples it to the preload as the source does: k = F_pre/δ0.
+    pub spring_rate: Option<f64>,
+    /// δ0: spring pre-extension at rest, m.
+    pub spring_pre_extension: f64,
+    /// x_max: shoe body toe to drum at rest, m.
+    pub body_clearance: f64,
+    /// g: lining clearance to the drum at the toe, at rest, m.
+    pub lining_gap: f64,
+    /// Geometry scale: multiplies every clutch length (not the linkage) and F_rbr.
+    pub geo_scale: f64,
+    /// Where the spring extension at contact comes from.
+    pub spring_extension: SpringExtension,
+    /// Corrections of the source's physics, all off by default.
+    pub corrections: Corrections,
+}
+
+impl ClutchParams {
+    /// The source's clutch (physics.md §1: Lin & Lin's Table 1 completed from their MATLAB code)
+    /// with the shoe mass and preload of its worked example, m = 0.1 kg and F_pre = 100 N.
+    pub fn paper() -> Self {
+        ClutchParams {
+            shoes: 3,
+            shoe_mass: 0.1,
+            lining_width: 23e-3,
+            lining_start: 33f64.to_radians(),
+            lining_end: 93f64.to_radians(),
+            pin_radius: 46e-3,
+            shoe_cm_radius: 46.696e-3,
+            centrifugal_arm: 39.516e-3,
+            spring_arm_own: 50.655e-3,
+            spring_arm_neighbour: 0.887e-3,
+            rubber_block_force: 9.064,
+            rubber_block_arm: 55e-3,
+            drum_radius: 72.5e-3,
+            mu_static: 0.2,
+            mu_dynamic: 0.1,
+            spring_preload: 100.0,
+            spring_rate: None,
+            spring_pre_extension: 4.5e-3,
+            body_clearance: 4.5e-3,
+            lining_gap: 0.5e-3,
+            geo_scale: 1.0,
+            spring_extension: SpringExtension::Linkage(Linkage::paper()),
+            corrections: Corrections::default(),
+        }
+    }
+}
+
+/// Why a clutch specification is impossible. Each message names the quantity and the rule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ClutchError {
+    /// A parameter is outside its allowed range.
+    #[error("{name} = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// Parameter name, as in scene files.
+        name: &'static str,
+        /// The offending value, in the unit of the name.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// The parameters are each valid but do not fit together.
+    #[error("impossible geometry: {0}")]
+    Geometry(String),
+    /// An energizing shoe would lock itself onto the drum.
+    #[error(
+        "the energizing shoe self-locks: a·I_N − μ_s·I_F = {margin:.4e} m ≤ 0 (μ_s = {mu} must stay below μ* = {mu_star:.4})"
+    )]
+    SelfLocking {
+        /// a·I_N − μ_s·I_F, m.
+        margin: f64,
+        /// The static friction coefficient.
+        mu: f64,
+        /// The self-locking friction coefficient μ* = a·I_N/I_F.
+        mu_star: f64,
+    },
+}
+
+/// A validated clutch with every derived quantity, at its geometry scale. SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clutch {
+    params: ClutchParams,
+    // Effective (scaled) geometry.
+    a: f64,
+    b: f64,
+    r: f64,
+    r_cm: f64,
+    c: f64,
+    d: f64,
+    f_rbr: f64,
+    spring_arm: f64,
+    preload: f64,
+    rate: f64,
+    // Derived.
+    theta_a: f64,
+    i_n: f64,
+    i_f: f64,
+    k_cos: f64,
+    contact_rotation: f64,
+    extension_at_contact: f64,
+    spring_force_at_contact: f64,
+    contact_speed: f64,
+    lift_off_speed: f64,
+    release_speed: f64,
+    linkage: Option<LinkageGeometry>,
+}
+
+/// The linkage's fixed angles (physics.md §2), at the scaled pin spacing |AB|.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LinkageGeometry {
+    l_a: f64,
+    l_b: f64,
+    ab: f64,
+    alpha: f64,
+    beta: f64,
+    gamma: f64,
+}
+
+impl LinkageGeometry {
+    fn new(link: &Linkage, ab: f64) -> Result<Self, ClutchError> {
+        let (l_a, l_b, a_s2, l0) = (
+            link.own_anchor,
+            link.neighbour_anchor,
+            link.pin_to_neighbour_anchor,
+            link.rest_length,
+        );
+        let cos_alpha = (l_b * l_b + ab * ab - a_s2 * a_s2) / (2.0 * l_b * ab);
+        let cos_beta = (l_a * l_a + a_s2 * a_s2 - l0 * l0) / (2.0 * l_a * a_s2);
+        let alpha = checked_acos(cos_alpha).ok_or_else(|| {
+            ClutchError::Geometry(format!(
+                "the linkage triangle pin A, pin B, anchor S2 cannot close: |AB| = {:.3} mm, L_B = {:.3} mm, |A S2| = {:.3} mm",
+                ab * 1e3,
+                l_b * 1e3,
+                a_s2 * 1e3
+            ))
+        })?;
+        let beta = checked_acos(cos_beta).ok_or_else(|| {
+            ClutchError::Geometry(format!(
+                "the spring triangle pin A, anchor S1, anchor S2 cannot close: L_A = {:.3} mm, |A S2| = {:.3} mm, L0 = {:.3} mm",
+                l_a * 1e3,
+                a_s2 * 1e3,
+                l0 * 1e3
+            ))
+        })?;
+        let gamma = checked_asin(l_b * alpha.sin() / a_s2).ok_or_else(|| {
+            ClutchError::Geometry("the linkage angle γ at pin A is undefined".into())
+        })?;
+        Ok(LinkageGeometry {
+            l_a,
+            l_b,
+            ab,
+            alpha,
+            beta,
+            gamma,
+        })
+    }
+
+    /// Spring length L(φ) when every shoe has swung out by φ, m.
+    fn length(&self, phi: f64) -> f64 {
+        let LinkageGeometry {
+            l_a,
+            l_b,
+            ab,
+            alpha,
+            beta,
+            gamma,
+        } = *self;
+        let sq = l_a * l_a + l_b * l_b + ab * ab + 2.0 * l_a * l_b * (alpha + beta + gamma).cos()
+            - 2.0 * ab * (l_a * (beta + gamma + phi).cos() + l_b * (alpha - phi).cos());
+        sq.max(0.0).sqrt()
+    }
+}
+
+fn checked_acos(x: f64) -> Option<f64> {
+    (x.is_finite() && (-1.0..=1.0).contains(&x)).then(|| x.acos())
+}
+
+fn checked_asin(x: f64) -> Option<f64> {
+    (x.is_finite() && (-1.0..=1.0).contains(&x)).then(|| x.asin())
+}
+
+fn require(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), ClutchError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ClutchError::OutOfRange {
+            name,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// Long-shoe integrals (physics.md §2): I_N (dimensionless), I_F (m) and K = cos θ1 − cos θ2.
+pub fn shoe_integrals(
+    theta1: f64,
+    theta2: f64,
+    drum_radius: f64,
+    pin_radius: f64,
+) -> (f64, f64, f64) {
+    let i_n = (theta2 - theta1) / 2.0 - ((2.0 * theta2).sin() - (2.0 * theta1).sin()) / 4.0;
+    let i_f = drum_radius * (theta1.cos() - theta2.cos())
+        - pin_radius / 2.0 * (theta2.sin().powi(2) - theta1.sin().powi(2));
+    (i_n, i_f, theta1.cos() - theta2.cos())
+}
+
+impl Clutch {
+    /// Validates the parameters and derives the clutch's characteristic quantities.
+    pub fn new(params: ClutchParams) -> Result<Self, ClutchError> {
+        let p = &params;
+        require(
+            "shoes",
+            p.shoes as f64,
+            (2..=12).contains(&p.shoes),
+            "an integer from 2 to 12",
+        )?;
+        require("shoe_mass_kg", p.shoe_mass, p.shoe_mass > 0.0, "> 0")?;
+        require(
+            "lining_width_mm",
+            p.lining_width * 1e3,
+            p.lining_width > 0.0,
+            "> 0",
+        )?;
+        require(
+            "lining_start_deg",
+            p.lining_start.to_degrees(),
+            p.lining_start >= 0.0 && p.lining_start < PI,
+            "0 to 180, below lining_end_deg",
+        )?;
+        require(
+            "lining_end_deg",
+            p.lining_end.to_degrees(),
+            p.lining_end > p.lining_start && p.lining_end <= PI,
+            "above lining_start_deg, at most 180",
+        )?;
+        require(
+            "pin_radius_mm",
+            p.pin_radius * 1e3,
+            p.pin_radius > 0.0,
+            "> 0",
+        )?;
+        require(
+            "shoe_cm_radius_mm",
+            p.shoe_cm_radius * 1e3,
+            p.shoe_cm_radius > 0.0,
+            "> 0",
+        )?;
+        require(
+            "centrifugal_arm_mm",
+            p.centrifugal_arm * 1e3,
+            p.centrifugal_arm > 0.0,
+            "> 0",
+        )?;
+        require(
+            "spring_arm_own_mm",
+            p.spring_arm_own * 1e3,
+            p.spring_arm_own >= 0.0,
+            ">= 0",
+        )?;
+        require(
+            "spring_arm_neighbour_mm",
+            p.spring_arm_neighbour * 1e3,
+            p.spring_arm_neighbour >= 0.0,
+            ">= 0",
+        )?;
+        require(
+            "rubber_block_force_n",
+            p.rubber_block_force,
+            p.rubber_block_force >= 0.0,
+            ">= 0",
+        )?;
+        require(
+            "rubber_block_arm_mm",
+            p.rubber_block_arm * 1e3,
+            p.rubber_block_arm >= 0.0,
+            ">= 0",
+        )?;
+        require(
+            "drum_radius_mm",
+            p.drum_radius * 1e3,
+            p.drum_radius > p.pin_radius,
+            "larger than pin_radius_mm",
+        )?;
+        require(
+            "mu_dynamic",
+            p.mu_dynamic,
+            p.mu_dynamic > 0.0 && p.mu_dynamic <= 2.0,
+            "0 < μ_d ≤ 2",
+        )?;
+        require(
+            "mu_static",
+            p.mu_static,
+            p.mu_static >= p.mu_dynamic && p.mu_static <= 2.0,
+            "μ_d ≤ μ_s ≤ 2",
+        )?;
+        require(
+            "spring_preload_n",
+            p.spring_preload,
+            p.spring_preload >= 0.0,
+            ">= 0",
+        )?;
+        require(
+            "spring_pre_extension_mm",
+            p.spring_pre_extension * 1e3,
+            p.spring_pre_extension > 0.0,
+            "> 0",
+        )?;
+        if let Some(k) = p.spring_rate {
+            require("spring_rate_n_per_mm", k * 1e-3, k >= 0.0, ">= 0")?;
+        }
+        require(
+            "body_clearance_mm",
+            p.body_clearance * 1e3,
+            p.body_clearance > 0.0,
+            "> 0",
+        )?;
+        require(
+            "lining_gap_mm",
+            p.lining_gap * 1e3,
+            p.lining_gap >= 0.0 && p.lining_gap < p.body_clearance,
+            ">= 0 and smaller than body_clearance_mm",
+        )?;
+        require(
+            "geo_scale",
+            p.geo_scale,
+            p.geo_scale >= 0.5 && p.geo_scale <= 2.0,
+            "0.5 to 2",
+        )?;
+        require(
+            "body_clearance_mm",
+            p.body_clearance * 1e3,
+            p.body_clearance < p.drum_radius - p.pin_radius,
+            "smaller than drum_radius_mm − pin_radius_mm",
+        )?;
+
+        let g = p.geo_scale;
+        let a = p.pin_radius * g;
+        let r = p.drum_radius * g;
+        let theta1 = p.lining_start;
+        let theta2 = p.lining_end;
+        let (i_n, i_f, k_cos) = shoe_integrals(theta1, theta2, r, a);
+        let theta_a = if theta1 <= PI / 2.0 && PI / 2.0 <= theta2 {
+            PI / 2.0
+        } else if theta2 < PI / 2.0 {
+            theta2
+        } else {
+            // Both edges beyond 90°: the pressure peaks at the heel (sin θ is largest there).
+            theta1
+        };
+
+        let margin = a * i_n - p.mu_static * i_f;
+        if margin <= 0.0 {
+            return Err(ClutchError::SelfLocking {
+                margin,
+                mu: p.mu_static,
+                mu_star: a * i_n / i_f,
+            });
+        }
+
+        // Shoe rotation from rest to contact: toe point P at θ2 moves from ρ0 to ρ1.
+        let rho0 = (p.drum_radius - p.body_clearance) * g;
+        let rho1 = rho0 + p.lining_gap * g;
+        let e = (a * a + rho0 * rho0 - 2.0 * a * rho0 * theta2.cos()).sqrt();
+        let contact_rotation = match (
+            checked_acos((a * a + e * e - rho1 * rho1) / (2.0 * a * e)),
+            checked_asin(rho0 * theta2.sin() / e),
+        ) {
+            (Some(x), Some(y)) if x - y >= 0.0 => x - y,
+            _ => {
+                return Err(ClutchError::Geometry(format!(
+                    "the toe cannot reach the drum by swinging about its pin (pin at {:.3} mm, toe at {:.3} mm, drum lining at {:.3} mm)",
+                    a * 1e3,
+                    rho0 * 1e3,
+                    rho1 * 1e3
+                )));
+            }
+        };
+
+        let spring_arm = if p.corrections.virtual_work_spring_arm {
+            p.spring_arm_own - p.spring_arm_neighbour
+        } else {
+            p.spring_arm_own + p.spring_arm_neighbour
+        } * g;
+        if spring_arm <= 0.0 {
+            return Err(ClutchError::Geometry(
+                "the spring arm (spring_arm_own_mm ∓ spring_arm_neighbour_mm) must be positive"
+                    .into(),
+            ));
+        }
+        let rate = p
+            .spring_rate
+            .unwrap_or(p.spring_preload / p.spring_pre_extension);
+        let preload = p.spring_preload * g;
+
+        let (linkage, extension_at_contact) = match p.spring_extension {
+            SpringExtension::Linkage(link) => {
+                for (name, v) in [
+                    ("linkage.own_anchor_mm", link.own_anchor),
+                    ("linkage.neighbour_anchor_mm", link.neighbour_anchor),
+                    (
+                        "linkage.pin_to_neighbour_anchor_mm",
+                        link.pin_to_neighbour_anchor,
+                    ),
+                    ("linkage.rest_length_mm", link.rest_length),
+                ] {
+                    require(name, v * 1e3, v > 0.0, "> 0")?;
+                }
+                let ab = 2.0 * a * (PI / p.shoes as f64).sin();
+                let geo = LinkageGeometry::new(&link, ab)?;
+                let ext = geo.length(contact_rotation) - geo.length(0.0);
+                (Some(geo), ext)
+            }
+            SpringExtension::AtContact(ext) => {
+                require(
+                    "spring_extension_at_contact_mm",
+                    ext * 1e3,
+                    ext >= 0.0,
+                    ">= 0",
+                )?;
+                (None, ext * g)
+            }
+        };
+        let spring_force_at_contact = preload + rate * extension_at_contact;
+        let m_c = p.shoe_mass * p.shoe_cm_radius * g * p.centrifugal_arm * g;
+        let rubber = p.rubber_block_force * g * p.rubber_block_arm * g;
+        let contact_speed = ((spring_force_at_contact * spring_arm + rubber) / m_c).sqrt();
+        let lift_off_speed = ((preload * spring_arm + rubber) / m_c).sqrt();
+        let release_speed = if p.corrections.disengagement_hysteresis {
+            ((spring_force_at_contact * spring_arm - rubber).max(0.0) / m_c).sqrt()
+        } else {
+            contact_speed
+        };
+        if !contact_speed.is_finite() {
+            return Err(ClutchError::Geometry(
+                "the contact speed is not finite".into(),
+            ));
+        }
+
+        Ok(Clutch {
+            a,
+            b: p.lining_width * g,
+            r,
+            r_cm: p.shoe_cm_radius * g,
+            c: p.centrifugal_arm * g,
+            d: p.rubber_block_arm * g,
+            f_rbr: p.rubber_block_force * g,
+            spring_arm,
+            preload,
+            rate,
+            theta_a,
+            i_n,
+            i_f,
+            k_cos,
+            contact_rotation,
+            extension_at_contact,
+            spring_force_at_contact,
+            contact_speed,
+            lift_off_speed,
+            release_speed,
+            linkage,
+            params,
+        })
+    }
+
+    /// The parameters this clutch was built from.
+    pub fn params(&self) -> &ClutchParams {
+        &self.params
+    }
+
+    /// Number of shoes n.
+    pub fn shoes(&self) -> u32 {
+        self.params.shoes
+    }
+
+    /// I_N, the long-shoe normal-moment integral (dimensionless).
+    pub fn normal_integral(&self) -> f64 {
+        self.i_n
+    }
+
+    /// I_F, the long-shoe friction-moment integral, m.
+    pub fn friction_integral(&self) -> f64 {
+        self.i_f
+    }
+
+    /// K = cos θ1 − cos θ2.
+    pub fn torque_integral(&self) -> f64 {
+        self.k_cos
+    }
+
+    /// θa, the angle of maximum pressure, rad.
+    pub fn max_pressure_angle(&self) -> f64 {
+        self.theta_a
+    }
+
+    /// φ_c, the shoe's rotation about its pin from rest to drum contact, rad.
+    pub fn contact_rotation(&self) -> f64 {
+        self.contact_rotation
+    }
+
+    /// Δs_c, the spring's extension beyond its installed length at contact, m.
+    pub fn spring_extension_at_contact(&self) -> f64 {
+        self.extension_at_contact
+    }
+
+    /// F_spr,c = F_pre·g + k·Δs_c, the spring force at contact, N.
+    pub fn spring_force_at_contact(&self) -> f64 {
+        self.spring_force_at_contact
+    }
+
+    /// The preload in effect, F_pre·g, N.
+    pub fn effective_preload(&self) -> f64 {
+        self.preload
+    }
+
+    /// The spring rate k, N/m.
+    pub fn spring_rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// The spring's moment arm about the pin (r_s1 ± r_s2, scaled), m.
+    pub fn spring_arm(&self) -> f64 {
+        self.spring_arm
+    }
+
+    /// Drum inner radius at the geometry scale, m.
+    pub fn drum_radius(&self) -> f64 {
+        self.r
+    }
+
+    /// Pin radius a at the geometry scale, m.
+    pub fn pin_radius(&self) -> f64 {
+        self.a
+    }
+
+    /// Lining width b at the geometry scale, m.
+    pub fn lining_width(&self) -> f64 {
+        self.b
+    }
+
+    /// ω_e: the carrier speed at which the linings touch the drum, rad/s.
+    pub fn contact_speed(&self) -> f64 {
+        self.contact_speed
+    }
+
+    /// ω_lift: the carrier speed at which the shoes start to swing out, rad/s.
+    pub fn lift_off_speed(&self) -> f64 {
+        self.lift_off_speed
+    }
+
+    /// The carrier speed below which a shoe in contact leaves the drum, rad/s: ω_e unless
+    /// [`Corrections::disengagement_hysteresis`] is on.
+    pub fn release_speed(&self) -> f64 {
+        self.release_speed
+    }
+
+    /// μ* = a·I_N/I_F: the friction coefficient at which an energizing shoe self-locks.
+    pub fn self_lock_mu(&self) -> f64 {
+        self.a * self.i_n / self.i_f
+    }
+
+    /// The centrifugal moment of one shoe about its pin at carrier speed ω, N·m.
+    pub fn centrifugal_moment(&self, omega: f64) -> f64 {
+        self.params.shoe_mass * self.r_cm * omega * omega * self.c
+    }
+
+    /// The centrifugal force on one shoe at carrier speed ω, N.
+    pub fn centrifugal_force(&self, omega: f64) -> f64 {
+        self.params.shoe_mass * self.r_cm * omega * omega
+    }
+
+    /// ΔM: the moment pressing a shoe that rests on the drum onto it, N·m (negative means the
+    /// shoe would lift off if nothing held it).
+    pub fn applied_moment(&self, omega: f64) -> f64 {
+        let rubber = if self.params.corrections.rubber_block_released_in_contact {
+            0.0
+        } else {
+            self.f_rbr * self.d
+        };
+        self.centrifugal_moment(omega) - self.spring_force_at_contact * self.spring_arm - rubber
+    }
+
+    fn friction_coefficient(&self, friction: Friction) -> f64 {
+        match friction {
+            Friction::Static => self.params.mu_static,
+            Friction::Dynamic => self.params.mu_dynamic,
+        }
+    }
+
+    /// a·I_N − ε·μ·I_F, the denominator of pressure and torque, m. Always positive for a valid
+    /// clutch.
+    fn lever(&self, friction: Friction, action: ShoeAction) -> f64 {
+        self.a * self.i_n - action.epsilon() * self.friction_coefficient(friction) * self.i_f
+    }
+
+    /// Whether the static characteristic has the linings on the drum at carrier speed ω: ω ≥ ω_e.
+    pub fn in_contact(&self, omega: f64) -> bool {
+        omega >= self.contact_speed
+    }
+
+    /// Peak lining pressure p_a of a shoe resting on the drum, Pa; zero when the applied moment
+    /// is not positive.
+    pub fn contact_pressure(&self, omega: f64, friction: Friction, action: ShoeAction) -> f64 {
+        let dm = self.applied_moment(omega).max(0.0);
+        self.theta_a.sin() * dm / (self.b * self.r * self.lever(friction, action))
+    }
+
+    /// Torque of all n shoes resting on the drum, N·m (the paper's Eq. 1); zero when the applied
+    /// moment is not positive.
+    pub fn contact_torque(&self, omega: f64, friction: Friction, action: ShoeAction) -> f64 {
+        let dm = self.applied_moment(omega).max(0.0);
+        let mu = self.friction_coefficient(friction);
+        self.params.shoes as f64 * mu * self.r * self.k_cos * dm / self.lever(friction, action)
+    }
+
+    /// The static characteristic: torque at carrier speed ω, zero below ω_e, N·m.
+    pub fn torque(&self, omega: f64, friction: Friction, action: ShoeAction) -> f64 {
+        if self.in_contact(omega) {
+            self.contact_torque(omega, friction, action)
+        } else {
+            0.0
+        }
+    }
+
+    /// The static characteristic's peak pressure at carrier speed ω, zero below ω_e, Pa.
+    pub fn pressure(&self, omega: f64, friction: Friction, action: ShoeAction) -> f64 {
+        if self.in_contact(omega) {
+            self.contact_pressure(omega, friction, action)
+        } else {
+            0.0
+        }
+    }
+
+    /// Spring extension beyond the installed length when the shoes have swung by φ, m.
+    pub fn spring_extension(&self, phi: f64) -> f64 {
+        match &self.linkage {
+            Some(geo) => geo.length(phi) - geo.length(0.0),
+            None => self.extension_at_contact * phi / self.contact_rotation,
+        }
+    }
+
+    /// Spring length when the shoes have swung by φ, m (the rest length plus the extension).
+    pub fn spring_length(&self, phi: f64) -> f64 {
+        let rest = match self.params.spring_extension {
+            SpringExtension::Linkage(link) => link.rest_length,
+            SpringExtension::AtContact(_) => 38e-3 * self.params.geo_scale,
+        };
+        rest + self.spring_extension(phi)
+    }
+
+    /// Swing angle of a free shoe in equilibrium at carrier speed ω, rad, clamped to [0, φ_c].
+    ///
+    /// `outward` selects the branch on which the rubber block opposes an outward swing (the one
+    /// the source uses); `false` gives the branch on which it opposes an inward swing (only
+    /// different from the first when disengagement hysteresis is on).
+    pub fn swing_angle(&self, omega: f64, outward: bool) -> f64 {
+        let rubber_sign = if outward || !self.params.corrections.disengagement_hysteresis {
+            1.0
+        } else {
+            -1.0
+        };
+        let excess = |phi: f64| {
+            self.centrifugal_moment(omega)
+                - (self.preload + self.rate * self.spring_extension(phi)) * self.spring_arm
+                - rubber_sign * self.f_rbr * self.d
+        };
+        let (mut lo, mut hi) = (0.0, self.contact_rotation);
+        if excess(lo) <= 0.0 {
+            return 0.0;
+        }
+        if excess(hi) >= 0.0 {
+            return hi;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> Clutch {
+        Clutch::new(ClutchParams::paper()).expect("paper clutch is valid")
+    }
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs().max(1e-300)
+    }
+
+    #[test]
+    fn check_values_of_physics_reference() {
+        let c = paper();
+        assert!(
+            close(c.normal_integral(), 0.778117, 1e-6),
+            "I_N = {}",
+            c.normal_integral()
+        );
+        assert!(
+            close(c.friction_integral() * 1e3, 48.4835, 1e-6),
+            "I_F = {}",
+            c.friction_integral()
+        );
+        assert!(
+            close(c.torque_integral(), 0.891007, 1e-6),
+            "K = {}",
+            c.torque_integral()
+        );
+        assert!(
+            close(c.contact_rotation(), 0.0108815, 1e-5),
+            "φ_c = {}",
+            c.contact_rotation()
+        );
+        assert!(
+            close(c.spring_extension_at_contact() * 1e3, 0.543855, 1e-5),
+            "Δs_c = {}",
+            c.spring_extension_at_contact()
+        );
+        assert!(
+            close(c.spring_length(0.0) * 1e3, 38.0, 1e-9),
+            "L(0) = {}",
+            c.spring_length(0.0)
+        );
+        assert!(
+            close(c.contact_speed(), 184.4177, 1e-6),
+            "ω_e = {}",
+            c.contact_speed()
+        );
+        assert!(close(c.self_lock_mu(), 0.738, 1e-3));
+        assert_eq!(c.max_pressure_angle(), PI / 2.0);
+    }
+
+    #[test]
+    fn contact_speed_by_hand() {
+        // ω_e² = (F_spr,c·(r_s1 + r_s2) + F_rbr·d) / (m·r_cm·c), with F_spr,c = F_pre + (F_pre/δ0)·Δs_c.
+        let c = paper();
+        let f_spr = 100.0 + 100.0 / 4.5e-3 * c.spring_extension_at_contact();
+        let num = f_spr * (50.655e-3 + 0.887e-3) + 9.064 * 55e-3;
+        let den = 0.1 * 46.696e-3 * 39.516e-3;
+        assert!(close(c.contact_speed(), (num / den).sqrt(), 1e-12));
+        assert!(close(c.spring_force_at_contact(), f_spr, 1e-12));
+        // Lift-off uses the preload alone.
+        let lift = ((100.0 * 51.542e-3 + 9.064 * 55e-3) / den).sqrt();
+        assert!(close(c.lift_off_speed(), lift, 1e-12));
+    }
+
+    #[test]
+    fn torque_by_hand_at_4000_rpm() {
+        let c = paper();
+        let w = 4000.0 * 2.0 * PI / 60.0;
+        let dm = 0.1 * 46.696e-3 * w * w * 39.516e-3
+            - c.spring_force_at_contact() * 51.542e-3
+            - 9.064 * 55e-3;
+        let (a, i_n, i_f, r, k) = (
+            46e-3,
+            c.normal_integral(),
+            c.friction_integral(),
+            72.5e-3,
+            c.torque_integral(),
+        );
+        let t = |mu: f64, eps: f64| 3.0 * mu * r * k * dm / (a * i_n - eps * mu * i_f);
+        assert!(close(
+            c.torque(w, Friction::Dynamic, ShoeAction::Energizing),
+            t(0.1, 1.0),
+            1e-12
+        ));
+        assert!(close(
+            c.torque(w, Friction::Dynamic, ShoeAction::Deenergizing),
+            t(0.1, -1.0),
+            1e-12
+        ));
+        assert!(close(
+            c.torque(w, Friction::Static, ShoeAction::Energizing),
+            t(0.2, 1.0),
+            1e-12
+        ));
+        assert!(close(
+            c.torque(w, Friction::Static, ShoeAction::Deenergizing),
+            t(0.2, -1.0),
+            1e-12
+        ));
+        // Eq. 1 form: T = n·μ·r²·b·p_a·K / sin θa.
+        let pa = c.pressure(w, Friction::Static, ShoeAction::Energizing);
+        let eq1 = 3.0 * 0.2 * r * r * 23e-3 * pa * k / 1.0;
+        assert!(close(
+            c.torque(w, Friction::Static, ShoeAction::Energizing),
+            eq1,
+            1e-12
+        ));
+        // T_s/T_d differs from μ_s/μ_d because μ also enters the lever.
+        let ratio = c.torque(w, Friction::Static, ShoeAction::Energizing)
+            / c.torque(w, Friction::Dynamic, ShoeAction::Energizing);
+        assert!(ratio > 2.0);
+    }
+
+    #[test]
+    fn zero_below_contact_and_continuous_at_it() {
+        let c = paper();
+        let we = c.contact_speed();
+        assert_eq!(
+            c.torque(we * 0.999, Friction::Static, ShoeAction::Energizing),
+            0.0
+        );
+        assert!(c.torque(we, Friction::Static, ShoeAction::Energizing).abs() < 1e-9);
+        assert!(c.torque(we * 1.000001, Friction::Static, ShoeAction::Energizing) < 1e-3);
+    }
+
+    #[test]
+    fn self_locking_is_an_error() {
+        let mut p = ClutchParams::paper();
+        p.mu_static = 0.8;
+        p.mu_dynamic = 0.5;
+        match Clutch::new(p) {
+            Err(ClutchError::SelfLocking { mu_star, .. }) => assert!(close(mu_star, 0.738, 1e-3)),
+            other => panic!("expected self-locking, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn impossible_inputs_are_errors() {
+        let cases: Vec<(Box<dyn Fn(&mut ClutchParams)>, &str)> = vec![
+            (
+                Box::new(|p| p.lining_end = p.lining_start),
+                "lining_end_deg",
+            ),
+            (Box::new(|p| p.shoe_mass = 0.0), "shoe_mass_kg"),
+            (Box::new(|p| p.drum_radius = 0.0), "drum_radius_mm"),
+            (Box::new(|p| p.lining_width = -1.0), "lining_width_mm"),
+            (Box::new(|p| p.lining_gap = 5e-3), "lining_gap_mm"),
+            (Box::new(|p| p.mu_static = 0.05), "mu_static"),
+            (Box::new(|p| p.shoes = 1), "shoes"),
+            (
+                Box::new(|p| {
+                    p.spring_extension = SpringExtension::Linkage(Linkage {
+                        rest_length: 200e-3,
+                        ..Linkage::paper()
+                    })
+                }),
+                "cannot close",
+            ),
+        ];
+        for (edit, needle) in cases {
+            let mut p = ClutchParams::paper();
+            edit(&mut p);
+            let err = Clutch::new(p).expect_err(needle).to_string();
+            assert!(err.contains(needle), "{err} should mention {needle}");
+        }
+    }
+
+    #[test]
+    fn swing_angle_spans_lift_off_to_contact() {
+        let c = paper();
+        assert_eq!(c.swing_angle(c.lift_off_speed() * 0.99, true), 0.0);
+        assert_eq!(
+            c.swing_angle(c.contact_speed() * 1.01, true),
+            c.contact_rotation()
+        );
+        let mid = c.swing_angle(0.5 * (c.lift_off_speed() + c.contact_speed()), true);
+        assert!(mid > 0.0 && mid < c.contact_rotation());
+        // At the computed angle the moments balance.
+        let w = 0.5 * (c.lift_off_speed() + c.contact_speed());
+        let spring =
+            (c.effective_preload() + c.spring_rate() * c.spring_extension(mid)) * c.spring_arm();
+        assert!((c.centrifugal_moment(w) - spring - 9.064 * 55e-3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn geometry_scale_scales_preload_not_rate() {
+        let mut p = ClutchParams::paper();
+        p.geo_scale = 0.95;
+        let c = Clutch::new(p).expect("valid");
+        assert!(close(c.effective_preload(), 95.0, 1e-12));
+        assert!(close(c.spring_rate(), 100.0 / 4.5e-3, 1e-12));
+        assert!(c.contact_speed() != paper().contact_speed());
+    }
+
+    #[test]
+    fn corrections_move_speeds_the_documented_way() {
+        let base = paper();
+        let mut p = ClutchParams::paper();
+        p.corrections.virtual_work_spring_arm = true;
+        let vw = Clutch::new(p).expect("valid");
+        // −1.6 % on ω_e (physics.md §6).
+        let change = vw.contact_speed() / base.contact_speed() - 1.0;
+        assert!((change + 0.016).abs() < 0.003, "change {change}");
+
+        let mut p = ClutchParams::paper();
+        p.corrections.disengagement_hysteresis = true;
+        let h = Clutch::new(p).expect("valid");
+        let expected = ((h.spring_force_at_contact() * 51.542e-3 - 9.064 * 55e-3)
+            / (0.1 * 46.696e-3 * 39.516e-3))
+            .sqrt();
+        assert!(close(h.release_speed(), expected, 1e-12));
+        assert!(h.release_speed() < h.contact_speed());
+        assert_eq!(base.release_speed(), base.contact_speed());
+
+        let mut p = ClutchParams::paper();
+        p.corrections.rubber_block_released_in_contact = true;
+        let rb = Clutch::new(p).expect("valid");
+        assert_eq!(rb.contact_speed(), base.contact_speed());
+        let jump = rb.torque(rb.contact_speed(), Friction::Static, ShoeAction::Energizing);
+        assert!(jump > 0.0);
+    }
+}

@@ -1,0 +1,182 @@
+//! Input and load torques (physics.md §4): constant-torque phases or the electric-scooter drive.
+
+use crate::units::rpm_to_rad_s;
+
+/// One stretch of constant input and load torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorquePhase {
+    /// Start time of the phase, s.
+    pub start: f64,
+    /// T_in on the input shaft, N·m.
+    pub input_torque: f64,
+    /// T_out, the load torque at the output, N·m.
+    pub load_torque: f64,
+}
+
+/// A motor torque table over evenly spaced speeds, linearly interpolated, undefined above the
+/// last entry (that ends the operating range).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorMap {
+    /// Speed spacing of the table, rad/s.
+    pub spacing: f64,
+    /// Torque at speeds 0, spacing, 2·spacing, …, N·m.
+    pub torque: Vec<f64>,
+}
+
+impl MotorMap {
+    /// The source's scooter motor: 35 N·m flat to 2700 rpm, then near-constant power to
+    /// 10.05 N·m at 9500 rpm, tabulated every 100 rpm.
+    pub fn scooter() -> Self {
+        let tail = [
+            34.1, 32.93, 31.83, 30.8, 29.84, 28.94, 28.09, 27.28, 26.53, 25.81, 25.13, 24.49,
+            23.87, 23.29, 22.74, 22.21, 21.7, 21.22, 20.76, 20.32, 19.89, 19.49, 19.1, 18.72,
+            18.36, 18.02, 17.68, 17.36, 17.05, 16.75, 16.46, 16.19, 15.92, 15.65, 15.4, 15.16,
+            14.92, 14.69, 14.47, 14.25, 14.04, 13.84, 13.64, 13.45, 13.26, 13.08, 12.9, 12.73,
+            12.56, 12.4, 12.24, 12.09, 11.94, 11.79, 11.65, 11.51, 11.37, 11.23, 11.1, 10.98,
+            10.85, 10.73, 10.61, 10.49, 10.38, 10.27, 10.16, 10.05,
+        ];
+        let mut torque = vec![35.0; 28];
+        torque.extend_from_slice(&tail);
+        MotorMap {
+            spacing: rpm_to_rad_s(100.0),
+            torque,
+        }
+    }
+
+    /// Top of the table, rad/s.
+    pub fn max_speed(&self) -> f64 {
+        self.spacing * (self.torque.len() - 1) as f64
+    }
+
+    /// Index of the table segment [i·spacing, (i+1)·spacing] that holds ω (clamped).
+    pub fn segment(&self, omega: f64) -> usize {
+        let last = self.torque.len().saturating_sub(2);
+        if omega <= 0.0 {
+            0
+        } else {
+            ((omega / self.spacing).floor() as usize).min(last)
+        }
+    }
+
+    /// Torque on segment `seg`, extended linearly beyond it, N·m. Holding the segment fixed
+    /// while integrating keeps the right-hand side smooth between located segment crossings.
+    pub fn torque_on_segment(&self, seg: usize, omega: f64) -> f64 {
+        let (t0, t1) = (self.torque[seg], self.torque[seg + 1]);
+        let x = omega / self.spacing - seg as f64;
+        t0 + (t1 - t0) * x
+    }
+
+    /// Torque at ω by plain interpolation (clamped to the table), N·m.
+    pub fn torque_at(&self, omega: f64) -> f64 {
+        let seg = self.segment(omega);
+        let x = (omega / self.spacing - seg as f64).clamp(0.0, 1.0);
+        self.torque[seg] + (self.torque[seg + 1] - self.torque[seg]) * x
+    }
+}
+
+/// The electric-scooter drive of the source's engagement study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scooter {
+    /// The motor torque table on the input shaft.
+    pub motor: MotorMap,
+    /// ρ: air density, kg/m³.
+    pub air_density: f64,
+    /// Cd·A: drag area, m².
+    pub drag_area: f64,
+    /// f_w: rolling-resistance coefficient.
+    pub rolling_coefficient: f64,
+    /// M: vehicle and rider mass, kg.
+    pub vehicle_mass: f64,
+    /// θg: road grade, rad.
+    pub grade: f64,
+    /// g: gravitational acceleration, m/s².
+    pub gravity: f64,
+    /// r_r: rear (driven) wheel radius, m.
+    pub rear_wheel_radius: f64,
+}
+
+impl Scooter {
+    /// The source's scooter (physics.md §4).
+    pub fn paper() -> Self {
+        Scooter {
+            motor: MotorMap::scooter(),
+            air_density: 1.167,
+            drag_area: 0.6,
+            rolling_coefficient: 0.02,
+            vehicle_mass: 200.0,
+            grade: 0.0,
+            gravity: 9.80665,
+            rear_wheel_radius: 0.2364,
+        }
+    }
+
+    /// Load torque at the output (rear wheel) for output speed ω_out, N·m:
+    /// R·r_r with R = ½ρ·CdA·v² + f_w·M·g·cos θg + M·g·sin θg and v = r_r·ω_out.
+    pub fn load_torque(&self, omega_out: f64) -> f64 {
+        let v = self.rear_wheel_radius * omega_out;
+        let weight = self.vehicle_mass * self.gravity;
+        let road = 0.5 * self.air_density * self.drag_area * v * v
+            + self.rolling_coefficient * weight * self.grade.cos()
+            + weight * self.grade.sin();
+        road * self.rear_wheel_radius
+    }
+}
+
+/// The source's inertia of each scooter shaft: I1o + I_m + (I_r/r_r² + I_f/r_f² + M)·r_r²/n2².
+pub fn scooter_shaft_inertia(
+    input_shaft: f64,
+    motor: f64,
+    rear_wheel: f64,
+    front_wheel: f64,
+    rear_radius: f64,
+    front_radius: f64,
+    vehicle_mass: f64,
+    second_ratio: f64,
+) -> f64 {
+    input_shaft
+        + motor
+        + (rear_wheel / rear_radius.powi(2) + front_wheel / front_radius.powi(2) + vehicle_mass)
+            * rear_radius.powi(2)
+            / second_ratio.powi(2)
+}
+
+/// What drives the gearbox and what loads it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drive {
+    /// Constant torques switched at given times (the paper's first case). Sorted by start, the
+    /// first starting at 0.
+    Phases(Vec<TorquePhase>),
+    /// The electric-scooter drive.
+    Scooter(Scooter),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn motor_table_matches_reference() {
+        let m = MotorMap::scooter();
+        assert_eq!(m.torque.len(), 96);
+        assert!((m.max_speed() - rpm_to_rad_s(9500.0)).abs() < 1e-9);
+        assert_eq!(m.torque_at(rpm_to_rad_s(2700.0)), 35.0);
+        assert!((m.torque_at(rpm_to_rad_s(2750.0)) - 34.55).abs() < 1e-9);
+        assert!((m.torque_at(rpm_to_rad_s(9500.0)) - 10.05).abs() < 1e-9);
+        let seg = m.segment(rpm_to_rad_s(2750.0));
+        assert_eq!(seg, 27);
+        assert!((m.torque_on_segment(seg, rpm_to_rad_s(2750.0)) - 34.55).abs() < 1e-9);
+    }
+
+    #[test]
+    fn scooter_inertia_is_the_sources_value() {
+        let i = scooter_shaft_inertia(3.413e-3, 3e-3, 0.2, 0.15, 0.2364, 0.2294, 200.0, 5.0);
+        assert!((i - 0.4679).abs() < 1e-4, "{i}");
+    }
+
+    #[test]
+    fn road_load_at_rest_is_rolling_resistance() {
+        let s = Scooter::paper();
+        let expected = 0.02 * 200.0 * 9.80665 * 0.2364;
+        assert!((s.load_torque(0.0) - expected).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,11 @@
+//! The physics core: pure functions and plain data in SI units. No IO, threads or Rerun here.
+
+pub mod clutch;
+pub mod gearbox;
+pub mod load;
+
+pub use clutch::{
+    Clutch, ClutchError, ClutchParams, Corrections, Friction, Linkage, ShoeAction, SpringExtension,
+};
+pub use gearbox::{Configuration, Gearbox};
+pub use load::{Drive, MotorMap, Scooter, TorquePhase};

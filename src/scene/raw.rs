@@ -1,0 +1,140 @@
+//! The scene file as written: TOML tables with units in every key name. Every field is optional;
+//! [`super::validate`] fills the defaults of physics.md and converts to SI.
+
+use serde::Deserialize;
+
+/// A whole scene file.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScene {
+    /// A title for displays.
+    pub name: Option<String>,
+    /// Free text.
+    pub description: Option<String>,
+    /// The centrifugal clutch.
+    #[serde(default)]
+    pub clutch: RawClutch,
+    /// The gearbox.
+    #[serde(default)]
+    pub gearbox: RawGearbox,
+    /// The drive and load.
+    pub load: Option<RawLoad>,
+    /// Numerical options.
+    #[serde(default)]
+    pub sim: RawSim,
+    /// Recording options.
+    #[serde(default)]
+    pub record: RawRecord,
+}
+
+/// `[clutch]`: exactly the keys of physics.md §1, in scene units.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawClutch {
+    pub shoes: Option<i64>,
+    pub shoe_mass_kg: Option<f64>,
+    pub lining_width_mm: Option<f64>,
+    pub lining_start_deg: Option<f64>,
+    pub lining_end_deg: Option<f64>,
+    pub pin_radius_mm: Option<f64>,
+    pub shoe_cm_radius_mm: Option<f64>,
+    pub centrifugal_arm_mm: Option<f64>,
+    pub spring_arm_own_mm: Option<f64>,
+    pub spring_arm_neighbour_mm: Option<f64>,
+    pub rubber_block_force_n: Option<f64>,
+    pub rubber_block_arm_mm: Option<f64>,
+    pub drum_radius_mm: Option<f64>,
+    pub mu_static: Option<f64>,
+    pub mu_dynamic: Option<f64>,
+    pub spring_preload_n: Option<f64>,
+    pub spring_rate_n_per_mm: Option<f64>,
+    pub spring_pre_extension_mm: Option<f64>,
+    pub body_clearance_mm: Option<f64>,
+    pub lining_gap_mm: Option<f64>,
+    pub geo_scale: Option<f64>,
+    pub spring_extension_at_contact_mm: Option<f64>,
+    pub linkage: Option<RawLinkage>,
+    pub corrections: Option<crate::physics::Corrections>,
+}
+
+/// `[clutch.linkage]`, mm.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawLinkage {
+    pub own_anchor_mm: Option<f64>,
+    pub neighbour_anchor_mm: Option<f64>,
+    pub pin_to_neighbour_anchor_mm: Option<f64>,
+    pub rest_length_mm: Option<f64>,
+}
+
+/// `[gearbox]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawGearbox {
+    pub configuration: Option<String>,
+    pub first_ratio: Option<f64>,
+    pub second_ratio: Option<f64>,
+    pub input_inertia_kg_m2: Option<f64>,
+    pub driven_inertia_kg_m2: Option<f64>,
+}
+
+/// `[load]`: `kind = "phases"` or `kind = "scooter"`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[allow(missing_docs)]
+pub enum RawLoad {
+    Phases {
+        phases: Vec<RawPhase>,
+    },
+    Scooter {
+        motor_speed_step_rpm: Option<f64>,
+        motor_torque_nm: Option<Vec<f64>>,
+        air_density_kg_m3: Option<f64>,
+        drag_area_m2: Option<f64>,
+        rolling_coefficient: Option<f64>,
+        vehicle_mass_kg: Option<f64>,
+        grade_deg: Option<f64>,
+        gravity_m_s2: Option<f64>,
+        rear_wheel_radius_mm: Option<f64>,
+        front_wheel_radius_mm: Option<f64>,
+        input_shaft_inertia_kg_m2: Option<f64>,
+        motor_inertia_kg_m2: Option<f64>,
+        rear_wheel_inertia_kg_m2: Option<f64>,
+        front_wheel_inertia_kg_m2: Option<f64>,
+    },
+}
+
+/// `[[load.phases]]`: constant torques for a while.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawPhase {
+    pub duration_s: f64,
+    pub input_torque_nm: f64,
+    pub load_torque_nm: f64,
+}
+
+/// `[sim]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawSim {
+    pub duration_s: Option<f64>,
+    pub relative_tolerance: Option<f64>,
+    pub absolute_tolerance: Option<f64>,
+    pub max_step_s: Option<f64>,
+}
+
+/// `[record]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawRecord {
+    pub rate_hz: Option<f64>,
+    pub event_window_s: Option<f64>,
+    pub event_rate_hz: Option<f64>,
+    pub swing_exaggeration: Option<f64>,
+}

@@ -1,0 +1,88 @@
+use super::*;
+
+fn parse(text: &str) -> Result<Scenario, SceneError> {
+    Scenario::parse(Path::new("test.toml"), text, &[])
+}
+
+#[test]
+fn empty_scene_is_the_paper_clutch_and_case() {
+    let s = parse("").expect("defaults are valid");
+    let c = &s.system.clutch;
+    assert!((c.contact_speed() - 184.4177).abs() < 1e-3);
+    assert_eq!(s.system.config, Configuration::A);
+    assert_eq!(s.sim.duration, 16.0);
+    assert_eq!(s.system.gearbox, Gearbox::paper());
+}
+
+#[test]
+fn unknown_key_names_line_and_suggests() {
+    let e = parse("[clutch]\nshoe_mass_kg = 0.1\nshoe_mas_kg = 0.2\n").expect_err("unknown key");
+    let msg = e.to_string();
+    assert!(msg.contains("test.toml:3"), "{msg}");
+    assert!(msg.contains("did you mean `shoe_mass_kg`"), "{msg}");
+}
+
+#[test]
+fn out_of_range_names_key_value_and_range() {
+    let e = parse("[clutch]\n\nshoe_mass_kg = -0.1\n").expect_err("negative mass");
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("test.toml:3: clutch.shoe_mass_kg: -0.1 is out of range"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn toml_syntax_error_has_a_line() {
+    let e = parse("[clutch]\nshoe_mass_kg = = 1\n").expect_err("syntax");
+    assert_eq!(e.line, Some(2), "{e}");
+}
+
+#[test]
+fn overrides_are_validated_like_the_file() {
+    let s = Scenario::parse(
+        Path::new("t.toml"),
+        "",
+        &[
+            "clutch.shoe_mass_kg=0.2".into(),
+            "gearbox.configuration=B".into(),
+        ],
+    )
+    .expect("valid overrides");
+    assert_eq!(s.system.clutch.params().shoe_mass, 0.2);
+    assert_eq!(s.system.config, Configuration::B);
+    let e =
+        Scenario::parse(Path::new("t.toml"), "", &["clutch.mu_static=5".into()]).expect_err("bad");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("clutch.mu_static") && msg.contains("--set"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn self_locking_and_impossible_geometry_are_reported() {
+    let e = parse("[clutch]\nmu_static = 0.8\nmu_dynamic = 0.5\n").expect_err("self-locking");
+    assert!(e.to_string().contains("self-locks"), "{e}");
+    let e = parse("[clutch.linkage]\nrest_length_mm = 300\n").expect_err("linkage");
+    assert!(e.to_string().contains("cannot close"), "{e}");
+}
+
+#[test]
+fn scooter_load_defaults_follow_the_source() {
+    let s = parse("[load]\nkind = \"scooter\"\n").expect("valid");
+    assert_eq!(s.system.gearbox.first_ratio, 9.0);
+    assert_eq!(s.system.gearbox.second_ratio, 5.0);
+    assert!((s.system.gearbox.input_inertia - 0.4679).abs() < 1e-4);
+    assert_eq!(s.sim.duration, 100.0);
+}
+
+#[test]
+fn with_design_couples_rate_to_preload() {
+    let s = parse("").expect("valid");
+    let sys = s
+        .with_design(135.0, 0.1, 1.0, Configuration::B)
+        .expect("valid");
+    assert!((sys.clutch.spring_rate() - 30e3).abs() < 1e-9);
+    assert_eq!(sys.config, Configuration::B);
+}

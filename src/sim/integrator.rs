@@ -1,0 +1,341 @@
+//! An adaptive Dormand–Prince 5(4) Runge–Kutta stepper with 4th-order dense output
+//! (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5–6; the coefficients of their `dopri5`).
+//!
+//! Small and allocation-free: the state is a fixed-size array. The caller owns the step loop,
+//! so it can clip steps at breakpoints and locate events on the dense output.
+
+/// Number of state components: θ1, ω1, θ2, ω2, input work, load work, clutch heat.
+pub const N: usize = 7;
+
+/// The integrated state vector.
+pub type State = [f64; N];
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// An accepted step with its continuous extension.
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    /// Start time, s.
+    pub t0: f64,
+    /// Length, s.
+    pub h: f64,
+    /// State at the end of the step.
+    pub y1: State,
+    /// Derivative at the end of the step (reused as the next step's first stage).
+    pub f1: State,
+    rcont: [State; 5],
+}
+
+impl Step {
+    /// A step over which the state does not change (a system at rest).
+    pub fn constant(t0: f64, h: f64, y: State) -> Self {
+        Step {
+            t0,
+            h,
+            y1: y,
+            f1: [0.0; N],
+            rcont: [y, [0.0; N], [0.0; N], [0.0; N], [0.0; N]],
+        }
+    }
+
+    /// End time, s.
+    pub fn t1(&self) -> f64 {
+        self.t0 + self.h
+    }
+
+    /// The dense-output state at time t inside the step.
+    pub fn at(&self, t: f64) -> State {
+        let s = ((t - self.t0) / self.h).clamp(0.0, 1.0);
+        let s1 = 1.0 - s;
+        let [r1, r2, r3, r4, r5] = &self.rcont;
+        std::array::from_fn(|i| r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i]))))
+    }
+}
+
+/// Tolerances and limits of the stepper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance per component.
+    pub rtol: f64,
+    /// Absolute tolerance per component.
+    pub atol: f64,
+    /// Largest step, s.
+    pub max_step: f64,
+}
+
+/// The stepper's memory between steps: the proposed step size and the FSAL derivative.
+#[derive(Debug, Clone, Copy)]
+pub struct Dopri5 {
+    /// Tolerances and limits.
+    pub tol: Tolerances,
+    /// The step size to try next, s.
+    pub h: f64,
+    /// Derivatives evaluated so far.
+    pub evaluations: u64,
+    /// Steps rejected so far.
+    pub rejected: u64,
+}
+
+/// The step size fell below what floating point can resolve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTooSmall {
+    /// Time at which it happened, s.
+    pub t: f64,
+    /// The step size, s.
+    pub h: f64,
+}
+
+fn axpy<const K: usize>(y: &State, h: f64, terms: [(f64, &State); K]) -> State {
+    std::array::from_fn(|i| {
+        let mut acc = 0.0;
+        for (c, k) in &terms {
+            acc += c * k[i];
+        }
+        y[i] + h * acc
+    })
+}
+
+impl Dopri5 {
+    /// A stepper that starts with step `h0`.
+    pub fn new(tol: Tolerances, h0: f64) -> Self {
+        Dopri5 {
+            tol,
+            h: h0.min(tol.max_step),
+            evaluations: 0,
+            rejected: 0,
+        }
+    }
+
+    /// Takes one accepted step from (t, y) with derivative f0 = f(t, y), no longer than
+    /// `h_limit`, retrying with smaller steps until the error estimate passes.
+    pub fn step(
+        &mut self,
+        f: &mut impl FnMut(f64, &State) -> State,
+        t: f64,
+        y: &State,
+        f0: &State,
+        h_limit: f64,
+    ) -> Result<Step, StepTooSmall> {
+        let mut h = self.h.min(h_limit).min(self.tol.max_step);
+        loop {
+            if h <= 1e-14 * t.abs().max(1.0) {
+                return Err(StepTooSmall { t, h });
+            }
+            let k1 = f0;
+            let k2 = f(t + C2 * h, &axpy(y, h, [(A21, k1)]));
+            let k3 = f(t + C3 * h, &axpy(y, h, [(A31, k1), (A32, &k2)]));
+            let k4 = f(t + C4 * h, &axpy(y, h, [(A41, k1), (A42, &k2), (A43, &k3)]));
+            let k5 = f(
+                t + C5 * h,
+                &axpy(y, h, [(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+            );
+            let k6 = f(
+                t + h,
+                &axpy(
+                    y,
+                    h,
+                    [(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+                ),
+            );
+            let y1 = axpy(
+                y,
+                h,
+                [(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
+            );
+            let k7 = f(t + h, &y1);
+            self.evaluations += 6;
+
+            let mut err2 = 0.0;
+            for i in 0..N {
+                let e = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let sc = self.tol.atol + self.tol.rtol * y[i].abs().max(y1[i].abs());
+                err2 += (e / sc) * (e / sc);
+            }
+            let err = (err2 / N as f64).sqrt();
+            if !err.is_finite() {
+                self.rejected += 1;
+                h *= 0.1;
+                continue;
+            }
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                self.h = (h * factor).min(self.tol.max_step);
+                let mut rcont = [[0.0; N]; 5];
+                for i in 0..N {
+                    let ydiff = y1[i] - y[i];
+                    let bspl = h * k1[i] - ydiff;
+                    rcont[0][i] = y[i];
+                    rcont[1][i] = ydiff;
+                    rcont[2][i] = bspl;
+                    rcont[3][i] = ydiff - h * k7[i] - bspl;
+                    rcont[4][i] = h
+                        * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i]);
+                }
+                return Ok(Step {
+                    t0: t,
+                    h,
+                    y1,
+                    f1: k7,
+                    rcont,
+                });
+            }
+            self.rejected += 1;
+            h *= factor.min(1.0);
+        }
+    }
+}
+
+/// Finds s in [0, 1] where `g` changes sign, g(0) > 0 ≥ g(1), by the Illinois variant of regula
+/// falsi, to a bracket no wider than `tol` (in units of s).
+pub fn locate_root(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64, tol: f64) -> f64 {
+    let (mut a, mut b, mut ga, mut gb) = (0.0, 1.0, g0, g1);
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if b - a <= tol {
+            break;
+        }
+        let mut s = (a * gb - b * ga) / (gb - ga);
+        if !(s > a && s < b) {
+            s = 0.5 * (a + b);
+        }
+        let gs = g(s);
+        if gs > 0.0 {
+            a = s;
+            ga = gs;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        } else {
+            b = s;
+            gb = gs;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = −y on two components, y'' = −y on two more: exact solutions known.
+    fn rhs(_t: f64, y: &State) -> State {
+        let mut d = [0.0; N];
+        d[0] = -y[0];
+        d[1] = y[2];
+        d[2] = -y[1];
+        d
+    }
+
+    fn integrate(rtol: f64) -> (State, u64) {
+        let tol = Tolerances {
+            rtol,
+            atol: rtol,
+            max_step: 1.0,
+        };
+        let mut st = Dopri5::new(tol, 1e-3);
+        let mut f = rhs;
+        let (mut t, mut y) = (0.0, [0.0; N]);
+        y[0] = 1.0;
+        y[1] = 0.0;
+        y[2] = 1.0;
+        let mut f0 = rhs(t, &y);
+        let mut steps = 0;
+        while t < 5.0 {
+            let s = st.step(&mut f, t, &y, &f0, 5.0 - t).expect("step");
+            t = s.t1();
+            y = s.y1;
+            f0 = s.f1;
+            steps += 1;
+        }
+        (y, steps)
+    }
+
+    #[test]
+    fn fifth_order_accuracy_and_tolerance_proportionality() {
+        let exact = [(-5.0f64).exp(), 5.0f64.sin(), 5.0f64.cos()];
+        let (coarse, n_coarse) = integrate(1e-6);
+        let (fine, n_fine) = integrate(1e-10);
+        let err = |y: &State| (0..3).map(|i| (y[i] - exact[i]).abs()).fold(0.0, f64::max);
+        assert!(err(&coarse) < 1e-5, "{}", err(&coarse));
+        assert!(err(&fine) < 1e-9, "{}", err(&fine));
+        assert!(err(&fine) < err(&coarse) / 100.0);
+        // 10⁴ tighter tolerance costs about 10^(4/5) ≈ 6× more steps for a 5th-order method.
+        let ratio = n_fine as f64 / n_coarse as f64;
+        assert!(ratio > 3.0 && ratio < 12.0, "ratio {ratio}");
+    }
+
+    #[test]
+    fn dense_output_is_accurate_inside_a_step() {
+        let tol = Tolerances {
+            rtol: 1e-8,
+            atol: 1e-8,
+            max_step: 0.5,
+        };
+        let mut st = Dopri5::new(tol, 0.5);
+        let mut y = [0.0; N];
+        y[1] = 0.0;
+        y[2] = 1.0;
+        let f0 = rhs(0.0, &y);
+        let s = st.step(&mut rhs, 0.0, &y, &f0, 0.5).expect("step");
+        for k in 1..10 {
+            let t = s.h * k as f64 / 10.0;
+            assert!((s.at(t)[1] - t.sin()).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn root_location_is_tight() {
+        let root = locate_root(|s| 0.3 - s * s, 0.3, -0.7, 1e-14);
+        assert!((root - 0.3f64.sqrt()).abs() < 1e-13);
+    }
+}
