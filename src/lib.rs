@@ -8,7 +8,10 @@
 //! Transmissions with Deep Learning-Based Engagement Prediction* (arXiv:2409.09755).
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod physics;
 pub mod scene;
 pub mod sim;
+pub mod surrogate;
 pub mod units;
+pub mod viz;

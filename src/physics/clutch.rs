@@ -962,7 +962,8 @@ mod tests {
 
     #[test]
     fn impossible_inputs_are_errors() {
-        let cases: Vec<(Box<dyn Fn(&mut ClutchParams)>, &str)> = vec![
+        type Edit = Box<dyn Fn(&mut ClutchParams)>;
+        let cases: Vec<(Edit, &str)> = vec![
             (
                 Box::new(|p| p.lining_end = p.lining_start),
                 "lining_end_deg",

@@ -122,22 +122,51 @@ impl Scooter {
     }
 }
 
-/// The source's inertia of each scooter shaft: I1o + I_m + (I_r/r_r² + I_f/r_f² + M)·r_r²/n2².
-pub fn scooter_shaft_inertia(
-    input_shaft: f64,
-    motor: f64,
-    rear_wheel: f64,
-    front_wheel: f64,
-    rear_radius: f64,
-    front_radius: f64,
-    vehicle_mass: f64,
-    second_ratio: f64,
-) -> f64 {
-    input_shaft
-        + motor
-        + (rear_wheel / rear_radius.powi(2) + front_wheel / front_radius.powi(2) + vehicle_mass)
-            * rear_radius.powi(2)
-            / second_ratio.powi(2)
+/// The rotating parts of the scooter that the source lumps onto each gearbox shaft.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleInertia {
+    /// I1o: input shaft, kg·m².
+    pub input_shaft: f64,
+    /// I_m: motor rotor, kg·m².
+    pub motor: f64,
+    /// I_r: rear wheel, kg·m².
+    pub rear_wheel: f64,
+    /// I_f: front wheel, kg·m².
+    pub front_wheel: f64,
+    /// r_r: rear wheel radius, m.
+    pub rear_radius: f64,
+    /// r_f: front wheel radius, m.
+    pub front_radius: f64,
+    /// M: vehicle and rider mass, kg.
+    pub vehicle_mass: f64,
+}
+
+impl VehicleInertia {
+    /// The source's scooter (physics.md §4).
+    pub fn paper() -> Self {
+        VehicleInertia {
+            input_shaft: 3.413e-3,
+            motor: 3e-3,
+            rear_wheel: 0.2,
+            front_wheel: 0.15,
+            rear_radius: 0.2364,
+            front_radius: 0.2294,
+            vehicle_mass: 200.0,
+        }
+    }
+
+    /// The source's inertia of each shaft, I1o + I_m + (I_r/r_r² + I_f/r_f² + M)·r_r²/n2², kg·m².
+    /// (It counts the vehicle on both shafts; physics.md §6 notes the physical split.)
+    pub fn shaft_inertia(&self, second_ratio: f64) -> f64 {
+        let rr2 = self.rear_radius.powi(2);
+        self.input_shaft
+            + self.motor
+            + (self.rear_wheel / rr2
+                + self.front_wheel / self.front_radius.powi(2)
+                + self.vehicle_mass)
+                * rr2
+                / second_ratio.powi(2)
+    }
 }
 
 /// What drives the gearbox and what loads it.
@@ -169,7 +198,7 @@ mod tests {
 
     #[test]
     fn scooter_inertia_is_the_sources_value() {
-        let i = scooter_shaft_inertia(3.413e-3, 3e-3, 0.2, 0.15, 0.2364, 0.2294, 200.0, 5.0);
+        let i = VehicleInertia::paper().shaft_inertia(5.0);
         assert!((i - 0.4679).abs() < 1e-4, "{i}");
     }
 

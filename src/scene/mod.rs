@@ -10,7 +10,7 @@ pub mod raw;
 use std::path::{Path, PathBuf};
 
 use crate::physics::clutch::SpringExtension;
-use crate::physics::load::scooter_shaft_inertia;
+use crate::physics::load::VehicleInertia;
 use crate::physics::{
     Clutch, ClutchError, ClutchParams, Configuration, Drive, Gearbox, Linkage, MotorMap, Scooter,
     TorquePhase,
@@ -586,7 +586,7 @@ fn validate(
             .parse()
             .map_err(|m: String| ck.error(gt, "configuration", m))?,
     };
-    let scooter = matches!(raw.load, Some(RawLoad::Scooter { .. }));
+    let scooter = matches!(raw.load, Some(RawLoad::Scooter(_)));
     let paper = Gearbox::paper();
     let (n1_default, n2_default) = if scooter {
         (9.0, 5.0)
@@ -654,22 +654,23 @@ fn validate(
             }
             (Drive::Phases(out), paper.input_inertia, start)
         }
-        Some(RawLoad::Scooter {
-            motor_speed_step_rpm,
-            motor_torque_nm,
-            air_density_kg_m3,
-            drag_area_m2,
-            rolling_coefficient,
-            vehicle_mass_kg,
-            grade_deg,
-            gravity_m_s2,
-            rear_wheel_radius_mm,
-            front_wheel_radius_mm,
-            input_shaft_inertia_kg_m2,
-            motor_inertia_kg_m2,
-            rear_wheel_inertia_kg_m2,
-            front_wheel_inertia_kg_m2,
-        }) => {
+        Some(RawLoad::Scooter(sc)) => {
+            let raw::RawScooter {
+                motor_speed_step_rpm,
+                motor_torque_nm,
+                air_density_kg_m3,
+                drag_area_m2,
+                rolling_coefficient,
+                vehicle_mass_kg,
+                grade_deg,
+                gravity_m_s2,
+                rear_wheel_radius_mm,
+                front_wheel_radius_mm,
+                input_shaft_inertia_kg_m2,
+                motor_inertia_kg_m2,
+                rear_wheel_inertia_kg_m2,
+                front_wheel_inertia_kg_m2,
+            } = *sc;
             let s = Scooter::paper();
             let step = ck.num(
                 lo,
@@ -711,8 +712,8 @@ fn validate(
                 pos,
                 "> 0",
             )?);
-            let inertia = scooter_shaft_inertia(
-                ck.num(
+            let inertia = VehicleInertia {
+                input_shaft: ck.num(
                     lo,
                     "input_shaft_inertia_kg_m2",
                     input_shaft_inertia_kg_m2,
@@ -720,7 +721,7 @@ fn validate(
                     nonneg,
                     ">= 0",
                 )?,
-                ck.num(
+                motor: ck.num(
                     lo,
                     "motor_inertia_kg_m2",
                     motor_inertia_kg_m2,
@@ -728,7 +729,7 @@ fn validate(
                     nonneg,
                     ">= 0",
                 )?,
-                ck.num(
+                rear_wheel: ck.num(
                     lo,
                     "rear_wheel_inertia_kg_m2",
                     rear_wheel_inertia_kg_m2,
@@ -736,7 +737,7 @@ fn validate(
                     nonneg,
                     ">= 0",
                 )?,
-                ck.num(
+                front_wheel: ck.num(
                     lo,
                     "front_wheel_inertia_kg_m2",
                     front_wheel_inertia_kg_m2,
@@ -744,11 +745,11 @@ fn validate(
                     nonneg,
                     ">= 0",
                 )?,
-                rear,
-                front,
-                mass,
-                second_ratio,
-            );
+                rear_radius: rear,
+                front_radius: front,
+                vehicle_mass: mass,
+            }
+            .shaft_inertia(second_ratio);
             let scooter = Scooter {
                 motor: MotorMap {
                     spacing: rpm_to_rad_s(step),

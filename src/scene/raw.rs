@@ -86,25 +86,29 @@ pub struct RawGearbox {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)]
 pub enum RawLoad {
-    Phases {
-        phases: Vec<RawPhase>,
-    },
-    Scooter {
-        motor_speed_step_rpm: Option<f64>,
-        motor_torque_nm: Option<Vec<f64>>,
-        air_density_kg_m3: Option<f64>,
-        drag_area_m2: Option<f64>,
-        rolling_coefficient: Option<f64>,
-        vehicle_mass_kg: Option<f64>,
-        grade_deg: Option<f64>,
-        gravity_m_s2: Option<f64>,
-        rear_wheel_radius_mm: Option<f64>,
-        front_wheel_radius_mm: Option<f64>,
-        input_shaft_inertia_kg_m2: Option<f64>,
-        motor_inertia_kg_m2: Option<f64>,
-        rear_wheel_inertia_kg_m2: Option<f64>,
-        front_wheel_inertia_kg_m2: Option<f64>,
-    },
+    Phases { phases: Vec<RawPhase> },
+    Scooter(Box<RawScooter>),
+}
+
+/// `[load]` with `kind = "scooter"`: the source's electric-scooter drive.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawScooter {
+    pub motor_speed_step_rpm: Option<f64>,
+    pub motor_torque_nm: Option<Vec<f64>>,
+    pub air_density_kg_m3: Option<f64>,
+    pub drag_area_m2: Option<f64>,
+    pub rolling_coefficient: Option<f64>,
+    pub vehicle_mass_kg: Option<f64>,
+    pub grade_deg: Option<f64>,
+    pub gravity_m_s2: Option<f64>,
+    pub rear_wheel_radius_mm: Option<f64>,
+    pub front_wheel_radius_mm: Option<f64>,
+    pub input_shaft_inertia_kg_m2: Option<f64>,
+    pub motor_inertia_kg_m2: Option<f64>,
+    pub rear_wheel_inertia_kg_m2: Option<f64>,
+    pub front_wheel_inertia_kg_m2: Option<f64>,
 }
 
 /// `[[load.phases]]`: constant torques for a while.

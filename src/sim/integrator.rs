@@ -52,8 +52,10 @@ const D7: f64 = 69997945.0 / 29380423.0;
 pub struct Step {
     /// Start time, s.
     pub t0: f64,
-    /// Length, s.
+    /// Length of the step the interpolant was built for, s.
     pub h: f64,
+    /// End of the valid part of the step, s: t0 + h unless the step was cut at an event.
+    end: f64,
     /// State at the end of the step.
     pub y1: State,
     /// Derivative at the end of the step (reused as the next step's first stage).
@@ -67,6 +69,7 @@ impl Step {
         Step {
             t0,
             h,
+            end: t0 + h,
             y1: y,
             f1: [0.0; N],
             rcont: [y, [0.0; N], [0.0; N], [0.0; N], [0.0; N]],
@@ -75,7 +78,13 @@ impl Step {
 
     /// End time, s.
     pub fn t1(&self) -> f64 {
-        self.t0 + self.h
+        self.end
+    }
+
+    /// Cuts the step at time t (an event): the interpolant stays, the step now ends at t.
+    pub fn truncate(&mut self, t: f64) {
+        self.y1 = self.at(t);
+        self.end = t;
     }
 
     /// The dense-output state at time t inside the step.
@@ -219,6 +228,7 @@ impl Dopri5 {
                 return Ok(Step {
                     t0: t,
                     h,
+                    end: t + h,
                     y1,
                     f1: k7,
                     rcont,

@@ -353,6 +353,15 @@ const STATE_NAMES: [&str; N] = [
     "load work",
     "clutch heat",
 ];
+const RATE_NAMES: [&str; N] = [
+    "input speed",
+    "input acceleration",
+    "driven speed",
+    "driven acceleration",
+    "input power",
+    "load power",
+    "clutch heat power",
+];
 const MAX_STEPS: u64 = 20_000_000;
 
 /// Gearbox mode with its frozen slip direction.
@@ -630,7 +639,7 @@ impl<'a> Sim<'a> {
             self.emit(sink, f)?;
         }
         let mut stop = self.settle(sink)?;
-        let mut f0 = self.rhs(&self.ctx, &self.y);
+        let mut f0 = self.derivative()?;
 
         while !stop {
             let t_end = breakpoints.get(next_break).copied().unwrap_or(duration);
@@ -639,7 +648,7 @@ impl<'a> Sim<'a> {
                     next_break += 1;
                     self.ctx.phase += 1;
                     stop = self.settle(sink)?;
-                    f0 = self.rhs(&self.ctx, &self.y);
+                    f0 = self.derivative()?;
                     continue;
                 }
                 self.push_event(
@@ -716,10 +725,9 @@ impl<'a> Sim<'a> {
                 }
                 Some((t_root, guard)) => {
                     let mut cut = step;
-                    let y_root = step.at(t_root);
-                    cut.h = t_root - step.t0;
-                    cut.y1 = y_root;
-                    if self.record && cut.h > 0.0 {
+                    cut.truncate(t_root);
+                    let y_root = cut.y1;
+                    if self.record && t_root > step.t0 {
                         self.pending.push_back((cut, ctx));
                     }
                     self.t = t_root;
@@ -728,7 +736,7 @@ impl<'a> Sim<'a> {
                     if !stop {
                         stop = self.settle(sink)?;
                     }
-                    f0 = self.rhs(&self.ctx, &self.y);
+                    f0 = self.derivative()?;
                 }
             }
         }
@@ -745,6 +753,28 @@ impl<'a> Sim<'a> {
             frames: self.frames,
             end_time: self.t,
         })
+    }
+
+    /// The derivative at the current state, checked: a non-finite torque or acceleration is a
+    /// typed error here, before it can poison the integration.
+    fn derivative(&self) -> Result<State, SimError> {
+        let (t_in, t_out) = self.torques(&self.ctx, &self.y);
+        for (v, quantity) in [(t_in, "input torque"), (t_out, "load torque")] {
+            if !v.is_finite() {
+                return Err(SimError::NonFinite {
+                    t: self.t,
+                    quantity,
+                });
+            }
+        }
+        let f = self.rhs(&self.ctx, &self.y);
+        match f.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(SimError::NonFinite {
+                t: self.t,
+                quantity: RATE_NAMES[i],
+            }),
+            None => Ok(f),
+        }
     }
 
     /// Applies the transition of a located guard crossing. Returns true when the run ends.
@@ -853,11 +883,17 @@ impl<'a> Sim<'a> {
                 let d = self.dynamics(&before, &self.y);
                 let cap = self.static_capacity(&before, &self.y, sign(d.tau_req));
                 self.ctx.mode = Mode::Shift(sign(d.tau_req));
-                let detail = format!(
-                    "|τ_req| = {:.2} N·m exceeds T_s = {:.2} N·m",
-                    d.tau_req.abs(),
-                    cap
-                );
+                let detail = if cap < d.tau_req.abs() {
+                    format!(
+                        "|τ_req| = {:.2} N·m exceeds T_s = {cap:.2} N·m",
+                        d.tau_req.abs()
+                    )
+                } else {
+                    format!(
+                        "|τ_req| = {:.2} N·m reaches the static capacity T_s",
+                        d.tau_req.abs()
+                    )
+                };
                 self.push_event(sink, EventKind::BreakAway, &before, detail)?;
             }
             Guard::Stop => match before.mode {

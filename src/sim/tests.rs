@@ -1,4 +1,5 @@
 use super::*;
+use crate::physics::{ClutchParams, TorquePhase};
 use crate::scene::Scenario;
 use std::path::Path;
 
@@ -13,29 +14,303 @@ fn run(s: &Scenario) -> RunSummary {
     simulate(&s.system, &s.sim, &mut NullSink).expect("simulation runs")
 }
 
+fn kinds(r: &RunSummary) -> Vec<&'static str> {
+    r.events.iter().map(|e| e.kind.name()).collect()
+}
+
+const PAPER_SEQUENCE: [&str; 7] = [
+    "shoe_contact",
+    "upshift_start",
+    "lock_up",
+    "break_away",
+    "downshift",
+    "shoe_release",
+    "operating_limit",
+];
+
 #[test]
-fn explore() {
+fn paper_scenes_upshift_lock_break_away_and_downshift_once_each() {
+    for name in ["paper_config_a.toml", "paper_config_b.toml"] {
+        let r = run(&scene(name));
+        assert_eq!(kinds(&r), PAPER_SEQUENCE, "{name}");
+        // Lock-up happens in the drive phase, break-away after the switch to braking at 8 s.
+        assert!(
+            r.events[2].t < 8.0 && r.events[3].t > 8.0,
+            "{name}: {:?}",
+            r.events
+        );
+    }
+}
+
+#[test]
+fn scooter_scenes_engage_once_and_stay_engaged() {
+    for name in ["scooter_config_a.toml", "scooter_config_b.toml"] {
+        let r = run(&scene(name));
+        assert_eq!(
+            kinds(&r),
+            [
+                "shoe_contact",
+                "upshift_start",
+                "lock_up",
+                "operating_limit"
+            ],
+            "{name}"
+        );
+        let (t, w) = r.full_engagement.expect("engages");
+        assert!(t > 0.0 && rad_s_to_rpm(w) < 9500.0);
+    }
+}
+
+#[test]
+fn configuration_b_locks_up_above_a() {
+    let a = run(&scene("paper_config_a.toml"))
+        .full_engagement
+        .expect("A engages");
+    let b = run(&scene("paper_config_b.toml"))
+        .full_engagement
+        .expect("B engages");
+    assert!(b.1 > a.1, "A {a:?}, B {b:?}");
+}
+
+#[test]
+fn energy_balance_closes() {
     for name in [
         "paper_config_a.toml",
         "paper_config_b.toml",
         "scooter_config_a.toml",
         "scooter_config_b.toml",
     ] {
-        let s = scene(name);
-        let r = run(&s);
-        println!(
-            "{name}: steps {} rej {} evals {} energy {:?}",
-            r.steps, r.rejected_steps, r.evaluations, r.energy
+        let r = run(&scene(name));
+        let e = r.energy;
+        assert!(e.clutch_heat > 0.0 && e.input > 0.0);
+        assert!(
+            e.residual.abs() < 1e-5 * e.input,
+            "{name}: residual {} of input {}",
+            e.residual,
+            e.input
         );
-        for e in &r.events {
-            println!(
-                "  {:>16} t={:9.5} w1={:8.2} rpm w2={:8.2} rpm  {}",
-                e.kind.name(),
-                e.t,
-                rad_s_to_rpm(e.input_speed),
-                rad_s_to_rpm(e.driven_speed),
-                e.detail
+    }
+}
+
+#[test]
+fn events_converge_when_the_tolerance_tightens() {
+    for name in ["paper_config_a.toml", "scooter_config_b.toml"] {
+        let s = scene(name);
+        let base = run(&s);
+        let mut tight = s.clone();
+        tight.sim.tolerances.rtol /= 10.0;
+        tight.sim.tolerances.atol /= 10.0;
+        let fine = run(&tight);
+        assert_eq!(kinds(&base), kinds(&fine));
+        for (a, b) in base.events.iter().zip(&fine.events) {
+            assert!(
+                (a.t - b.t).abs() < 1e-3,
+                "{name} {}: {} vs {}",
+                a.kind.name(),
+                a.t,
+                b.t
             );
+            let rel = (a.input_speed - b.input_speed).abs() / b.input_speed.abs().max(1.0);
+            assert!(rel < 5e-4, "{name} {}: speed {rel}", a.kind.name());
         }
     }
+}
+
+#[test]
+fn identical_runs_give_identical_frames() {
+    let s = scene("paper_config_b.toml");
+    let mut one = VecSink::default();
+    let mut two = VecSink::default();
+    simulate(&s.system, &s.sim, &mut one).expect("runs");
+    simulate(&s.system, &s.sim, &mut two).expect("runs");
+    assert!(!one.frames.is_empty());
+    assert_eq!(one.frames, two.frames);
+    assert_eq!(one.events, two.events);
+}
+
+fn no_contact_system(phases: Vec<TorquePhase>) -> System {
+    let mut p = ClutchParams::paper();
+    p.spring_preload = 50_000.0; // contact far above any speed reached
+    System {
+        clutch: Clutch::new(p).expect("valid"),
+        config: Configuration::A,
+        gearbox: Gearbox::paper(),
+        drive: Drive::Phases(phases),
+    }
+}
+
+#[test]
+fn first_gear_with_an_open_clutch_matches_the_closed_form() {
+    // With the clutch open, first gear is one rigid inertia I1 + I2·r21² under
+    // T_in − T_out/n1: ω1 = α·t, then braking stops it at t1 + ω1(t1)/|α_b| and it rests.
+    let phases = vec![
+        TorquePhase {
+            start: 0.0,
+            input_torque: 80.0,
+            load_torque: 30.0,
+        },
+        TorquePhase {
+            start: 4.0,
+            input_torque: 0.0,
+            load_torque: 250.0,
+        },
+    ];
+    let sys = no_contact_system(phases);
+    let g = sys.gearbox;
+    let inertia = g.input_inertia + g.driven_inertia * g.r21().powi(2);
+    let alpha = (80.0 - 30.0 / g.first_ratio) / inertia;
+    let brake = (250.0 / g.first_ratio) / inertia;
+    let t_stop = 4.0 + alpha * 4.0 / brake;
+    let opts = SimOptions {
+        duration: 10.0,
+        ..SimOptions::default()
+    };
+    let mut sink = VecSink::default();
+    let r = simulate(&sys, &opts, &mut sink).expect("runs");
+    assert_eq!(kinds(&r), ["operating_limit"]);
+    for f in &sink.frames {
+        let expected = if f.t <= 4.0 {
+            alpha * f.t
+        } else {
+            (alpha * 4.0 - brake * (f.t - 4.0)).max(0.0)
+        };
+        assert!(
+            (f.input.speed - expected).abs() < 1e-6 * (alpha * 4.0),
+            "t {}: {} vs {expected}",
+            f.t,
+            f.input.speed
+        );
+        assert!((f.driven.speed - g.r21() * f.input.speed).abs() < 1e-9 * (alpha * 4.0));
+    }
+    let resting = sink
+        .frames
+        .iter()
+        .find(|f| f.gear == Gear::Rest && f.t > 4.0)
+        .expect("comes to rest");
+    assert!(
+        resting.t >= t_stop - 1e-6 && resting.t < t_stop + 0.011,
+        "{} vs {t_stop}",
+        resting.t
+    );
+    // Energy: everything put in went to the load.
+    assert!(r.energy.residual.abs() < 1e-6 * r.energy.input);
+    assert!(r.energy.clutch_heat == 0.0);
+}
+
+#[test]
+fn clutch_torque_is_continuous_at_contact_and_slip_closes_at_lock_up() {
+    let s = scene("paper_config_a.toml");
+    let mut sink = VecSink::default();
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let contact = sink
+        .frames
+        .iter()
+        .position(|f| f.event == Some(0))
+        .expect("contact frame");
+    let just_after = &sink.frames[contact];
+    assert!(just_after.shoe.on_drum);
+    assert!(
+        just_after.clutch_torque.abs() < 1e-6,
+        "{}",
+        just_after.clutch_torque
+    );
+    // After lock-up the shafts turn together and the clutch carries τ_req below its capacity.
+    let lock = sink
+        .frames
+        .iter()
+        .position(|f| f.event == Some(2))
+        .expect("lock-up frame");
+    for f in sink.frames[lock..]
+        .iter()
+        .take_while(|f| f.gear == Gear::Second)
+    {
+        assert!(
+            f.slip_speed.abs() < 1e-6,
+            "slip {} at {}",
+            f.slip_speed,
+            f.t
+        );
+        assert!(
+            f.clutch_torque.abs() <= f.static_capacity * (1.0 + 1e-9) + 1e-9,
+            "t {}",
+            f.t
+        );
+        assert_eq!(f.clutch, ClutchPhase::Locked);
+    }
+    // Each event has a frame before and after it at the same time, and time never runs back.
+    for w in sink.frames.windows(2) {
+        assert!(w[1].t >= w[0].t);
+        assert_eq!(w[1].index, w[0].index + 1);
+    }
+    for e in &sink.events {
+        let post = sink
+            .frames
+            .iter()
+            .position(|f| f.event == Some(e.index))
+            .expect("event frame");
+        assert_eq!(sink.frames[post].t, e.t);
+        assert_eq!(sink.frames[post - 1].t, e.t);
+    }
+}
+
+#[test]
+fn dense_frames_around_events() {
+    let s = scene("paper_config_a.toml");
+    let mut sink = VecSink::default();
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let lock_t = sink.events[2].t;
+    let near = sink
+        .frames
+        .iter()
+        .filter(|f| (f.t - lock_t).abs() < 0.05)
+        .count();
+    // ±50 ms at 2 kHz is 200 frames; the regular 100 Hz grid alone would give 10.
+    assert!(near >= 190, "{near}");
+}
+
+#[test]
+fn non_finite_input_is_a_typed_error() {
+    let sys = no_contact_system(vec![TorquePhase {
+        start: 0.0,
+        input_torque: f64::NAN,
+        load_torque: 0.0,
+    }]);
+    let err = simulate(&sys, &SimOptions::default(), &mut NullSink).expect_err("NaN torque");
+    assert_eq!(
+        err,
+        SimError::NonFinite {
+            t: 0.0,
+            quantity: "input torque"
+        }
+    );
+}
+
+#[test]
+fn hysteresis_releases_the_shoes_below_the_contact_speed() {
+    let mut s = scene("paper_config_a.toml");
+    let mut p = s.system.clutch.params().clone();
+    p.corrections.disengagement_hysteresis = true;
+    s.system.clutch = Clutch::new(p).expect("valid");
+    let r = run(&s);
+    let contact = r
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::ShoeContact)
+        .expect("contact");
+    let release = r
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::ShoeRelease)
+        .expect("release");
+    assert!(release.input_speed < contact.input_speed - 1.0);
+    assert!((release.input_speed - s.system.clutch.release_speed()).abs() < 1e-6);
+}
+
+#[test]
+fn stop_at_full_engagement_ends_the_run_at_lock_up() {
+    let mut s = scene("scooter_config_a.toml");
+    s.sim.stop_at_full_engagement = true;
+    let r = run(&s);
+    assert_eq!(kinds(&r), ["shoe_contact", "upshift_start", "lock_up"]);
+    assert_eq!(r.end_time, r.full_engagement.expect("engages").0);
 }

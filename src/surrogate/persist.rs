@@ -20,7 +20,7 @@ use safetensors::{Dtype, SafeTensors};
 
 use super::FEATURE_NAMES;
 use super::error::SurrogateError;
-use super::mlp::{Dense, Mlp};
+use super::mlp::{Dense, Mlp, layer_widths};
 use super::model::{Model, ModelMetadata};
 use super::scaler::StandardScaler;
 
@@ -46,8 +46,14 @@ fn le_bytes<'a>(values: impl IntoIterator<Item = &'a f64>) -> Vec<u8> {
 }
 
 impl Model {
-    /// Writes the model to `path` as one safetensors file (layout in the
-    /// [module docs](self)).
+    /// Writes the model to `path` as one safetensors file.
+    ///
+    /// Tensors, all F64 little-endian in row-major order: `layer{i}.weight`
+    /// (shape `[out, in]`) and `layer{i}.bias` (`[out]`) for every layer
+    /// `i`, input layer first, and `scaler.mean`, `scaler.std` (`[3]`, in the
+    /// features' units). The safetensors `__metadata__` map holds
+    /// `"format_version"` = [`FORMAT_VERSION`] and `"clutchsim_model"` = the
+    /// [`ModelMetadata`] as JSON.
     ///
     /// The bytes go to a temporary file in the same directory that is then
     /// renamed over `path`, so the model file is either complete or absent.
@@ -147,7 +153,12 @@ impl Model {
             .flat_map(|i| [weight_name(i), bias_name(i)])
             .collect();
         expected.extend([SCALER_MEAN.to_owned(), SCALER_STD.to_owned()]);
-        if let Some(extra) = tensors.names().into_iter().find(|n| !expected.contains(*n)) {
+        let extra = tensors
+            .names()
+            .into_iter()
+            .filter(|n| !expected.contains(*n))
+            .min();
+        if let Some(extra) = extra {
             return Err(SurrogateError::UnexpectedTensor {
                 path: path.to_owned(),
                 tensor: extra.to_owned(),
@@ -155,13 +166,8 @@ impl Model {
             });
         }
 
-        let widths: Vec<usize> = [FEATURE_NAMES.len()]
-            .into_iter()
-            .chain(metadata.hidden.iter().copied())
-            .chain([1])
-            .collect();
         let mut layers = Vec::with_capacity(n_layers);
-        for (i, w) in widths.windows(2).enumerate() {
+        for (i, w) in layer_widths(&metadata.hidden).windows(2).enumerate() {
             let (inputs, outputs) = (w[0], w[1]);
             let weight = reader.read(&weight_name(i), &[outputs, inputs])?;
             let bias = reader.read(&bias_name(i), &[outputs])?;

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SurrogateError;
 use super::metrics::{Metrics, THRESHOLD, metrics};
-use super::mlp::{Adam, Mlp, Workspace};
+use super::mlp::{Adam, Mlp, Workspace, layer_widths};
 use super::model::{Model, ModelMetadata, predict_probabilities};
 use super::rng::{Rng, Stream};
 use super::scaler::StandardScaler;
@@ -225,11 +225,7 @@ pub fn train(
         .map(|&i| f64::from(u8::from(samples[i].engaged)))
         .collect();
 
-    let widths: Vec<usize> = [FEATURE_NAMES.len()]
-        .into_iter()
-        .chain(cfg.hidden.iter().copied())
-        .chain([1])
-        .collect();
+    let widths = layer_widths(&cfg.hidden);
     let mut mlp = Mlp::he_init(&widths, &mut Rng::new(cfg.seed, Stream::Init));
     let mut adam = Adam::new(&mlp, cfg.learning_rate);
     let mut grads = mlp.zeros_like();

@@ -1,0 +1,232 @@
+//! The command line: argument types (clap derive) and the commands behind them. `main` only
+//! parses, calls [`run`], prints the error chain and maps it to an exit code.
+
+mod bench_cmd;
+mod clutch_cmd;
+mod run_cmd;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::scene::{Scenario, SceneError};
+
+/// Exit code for bad input: a scene, a flag or a data file that cannot be used.
+pub const EXIT_INPUT: u8 = 2;
+/// Exit code when interrupted (Ctrl-C).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// A command-line value that cannot be used (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+/// The run was interrupted by the user (exit code 130).
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted: nothing was written under the requested name")]
+pub struct Interrupted;
+
+/// clutchsim: centrifugal clutches in two-speed automatic transmissions.
+#[derive(Debug, Parser)]
+#[command(version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate scene files (exit 0 when all are valid, 2 otherwise).
+    Check {
+        /// Scene files.
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+    },
+    /// Print the clutch characteristic: torques, pressure and swing over shoe-carrier speed.
+    Clutch(ClutchArgs),
+    /// Simulate a scene and stream it to a Rerun recording.
+    ///
+    /// With --save the recording is written to a temporary file next to FILE and renamed when
+    /// complete: an error or Ctrl-C leaves nothing under FILE. Without an output flag the run is
+    /// headless and only prints its summary.
+    Run(RunArgs),
+    /// Measure the performance targets (build with --release): simulation speed, recording
+    /// wall time, and more as sections are named.
+    Bench(BenchArgs),
+}
+
+/// `clutchsim bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Sections to run (sim, record); all when none is given.
+    pub only: Vec<String>,
+    /// Repeats of the slow sections (the fast ones repeat 20× more); the median is reported.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+}
+
+/// Overrides shared by the commands that read a scene.
+#[derive(Debug, Clone, Args)]
+pub struct SetArgs {
+    /// Override a scene value, validated like the file: --set clutch.shoe_mass_kg=0.12
+    /// (repeatable; arrays of tables by index: load.phases.0.input_torque_nm=60).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl SetArgs {
+    /// Loads a scene with these overrides.
+    pub fn load(&self, path: &std::path::Path) -> Result<Scenario, SceneError> {
+        Scenario::load(path, &self.set)
+    }
+}
+
+/// `clutchsim clutch`.
+#[derive(Debug, Args)]
+pub struct ClutchArgs {
+    /// Scene file whose [clutch] to characterise.
+    pub scene: PathBuf,
+    /// Shoe-carrier speeds, rpm: a list `0,1000,2500` or a range `start:stop:step`.
+    #[arg(long, default_value = "0:8000:500")]
+    pub rpm: String,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Scene overrides.
+    #[command(flatten)]
+    pub set: SetArgs,
+}
+
+/// `clutchsim run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// Write the recording to FILE.rrd (complete or absent).
+    #[arg(long, value_name = "FILE.rrd", group = "output")]
+    pub save: Option<PathBuf>,
+    /// Spawn a Rerun viewer and stream to it.
+    #[arg(long, group = "output")]
+    pub spawn: bool,
+    /// Stream to a running viewer [default: rerun+http://127.0.0.1:9876/proxy].
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "", group = "output")]
+    pub connect: Option<String>,
+    /// Write the recording to standard output.
+    #[arg(long, group = "output")]
+    pub stdout: bool,
+    /// Write the run summary as JSON to FILE, or `-` for standard output.
+    #[arg(long, value_name = "FILE|-")]
+    pub summary_json: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Scene overrides.
+    #[command(flatten)]
+    pub set: SetArgs,
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Check { scenes } => check(&scenes),
+        Command::Clutch(args) => clutch_cmd::run(&args),
+        Command::Run(args) => run_cmd::run(&args),
+        Command::Bench(args) => bench_cmd::run(&args),
+    }
+}
+
+fn check(scenes: &[PathBuf]) -> anyhow::Result<()> {
+    let mut failed = Vec::new();
+    for path in scenes {
+        match Scenario::load(path, &[]) {
+            Ok(s) => println!("ok: {} ({})", path.display(), s.name),
+            Err(e) => {
+                eprintln!("error: {e}");
+                failed.push(path.display().to_string());
+            }
+        }
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(UsageError(format!(
+            "{} of {} scene files are invalid",
+            failed.len(),
+            scenes.len()
+        ))
+        .into())
+    }
+}
+
+/// Parses speeds or other values: a comma list `a,b,c` or an inclusive range `start:stop:step`
+/// whose points are computed as start + i·step (no accumulated rounding), the last one snapped to
+/// stop when it is within 1e-9 steps of it.
+pub fn parse_values(text: &str, what: &str) -> Result<Vec<f64>, UsageError> {
+    let bad = |m: &str| UsageError(format!("{what} {text:?}: {m}"));
+    let num = |s: &str| -> Result<f64, UsageError> {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(&format!("{s:?} is not a number")))
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    match parts.as_slice() {
+        [start, stop, step] => {
+            let (a, b, h) = (num(start)?, num(stop)?, num(step)?);
+            if h <= 0.0 || b < a {
+                return Err(bad("a range needs start <= stop and step > 0"));
+            }
+            let n = ((b - a) / h + 1e-9).floor() as usize;
+            if n > 10_000_000 {
+                return Err(bad("more than 10 million points"));
+            }
+            Ok((0..=n)
+                .map(|i| {
+                    let v = a + i as f64 * h;
+                    if (v - b).abs() < 1e-9 * h { b } else { v }
+                })
+                .collect())
+        }
+        [_] => text.split(',').map(num).collect(),
+        _ => Err(bad("expected start:stop:step or a comma list")),
+    }
+}
+
+/// Prints an error chain and returns the exit code for it.
+pub fn report(err: &anyhow::Error) -> ExitCode {
+    eprintln!("error: {err:#}");
+    if err.downcast_ref::<Interrupted>().is_some() {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else if err.downcast_ref::<SceneError>().is_some()
+        || err.downcast_ref::<UsageError>().is_some()
+    {
+        ExitCode::from(EXIT_INPUT)
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_inclusive_and_do_not_accumulate_rounding() {
+        let v = parse_values("22.5:675:22.5", "preload").expect("valid");
+        assert_eq!(v.len(), 30);
+        assert_eq!(v[29], 675.0);
+        let m = parse_values("0.01:0.15:0.005", "mass").expect("valid");
+        assert_eq!(m.len(), 29);
+        assert_eq!(*m.last().expect("nonempty"), 0.15);
+        assert_eq!(
+            parse_values("1, 2,3", "x").expect("list"),
+            vec![1.0, 2.0, 3.0]
+        );
+        assert!(parse_values("5:1:1", "x").is_err());
+        assert!(parse_values("a,b", "x").is_err());
+    }
+}

@@ -1,0 +1,208 @@
+//! `clutchsim run`: simulation thread → bounded channel → logger thread → recording.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::Context as _;
+use serde::Serialize;
+
+use super::{Interrupted, RunArgs};
+use crate::scene::Scenario;
+use crate::sim::{self, Event, FrameSink, NullSink, RunSummary, SimError, SimMessage, SinkClosed};
+use crate::units::rad_s_to_rpm;
+use crate::viz::logger::{self, Logger};
+use crate::viz::output::{Output, Recording, write_atomic};
+
+/// Frames in flight between the threads: enough to ride out a slow log call, small enough that
+/// the simulator waits when the logger falls behind (lossless backpressure).
+const CHANNEL_CAPACITY: usize = 1024;
+
+/// The channel sink, which also stops the run on Ctrl-C.
+struct ChannelSink {
+    tx: crossbeam_channel::Sender<SimMessage>,
+    cancel: Arc<AtomicBool>,
+}
+
+impl FrameSink for ChannelSink {
+    fn frame(&mut self, frame: &sim::Frame) -> Result<(), SinkClosed> {
+        if self.cancel.load(Ordering::Relaxed) {
+            return Err(SinkClosed);
+        }
+        self.tx.frame(frame)
+    }
+    fn event(&mut self, event: &Event) -> Result<(), SinkClosed> {
+        self.tx.event(event)
+    }
+}
+
+#[derive(Serialize)]
+struct JsonEvent {
+    kind: &'static str,
+    t_s: f64,
+    input_rpm: f64,
+    driven_rpm: f64,
+}
+
+#[derive(Serialize)]
+struct JsonEngagement {
+    t_s: f64,
+    input_rpm: f64,
+}
+
+#[derive(Serialize)]
+struct JsonSummary {
+    config: &'static str,
+    full_engagement: Option<JsonEngagement>,
+    events: Vec<JsonEvent>,
+    energy_j: sim::Energy,
+    steps: u64,
+    frames_logged: u64,
+}
+
+/// The summary JSON of a run.
+pub fn summary_json(s: &RunSummary) -> String {
+    let j = JsonSummary {
+        config: s.config.name(),
+        full_engagement: s.full_engagement.map(|(t, w)| JsonEngagement {
+            t_s: t,
+            input_rpm: rad_s_to_rpm(w),
+        }),
+        events: s
+            .events
+            .iter()
+            .map(|e| JsonEvent {
+                kind: e.kind.name(),
+                t_s: e.t,
+                input_rpm: rad_s_to_rpm(e.input_speed),
+                driven_rpm: rad_s_to_rpm(e.driven_speed),
+            })
+            .collect(),
+        energy_j: s.energy,
+        steps: s.steps,
+        frames_logged: s.frames,
+    };
+    serde_json::to_string_pretty(&j).unwrap_or_default()
+}
+
+fn output_of(args: &RunArgs) -> Output {
+    if let Some(p) = &args.save {
+        Output::Save(p.clone())
+    } else if args.spawn {
+        Output::Spawn
+    } else if let Some(url) = &args.connect {
+        Output::Connect((!url.is_empty()).then(|| url.clone()))
+    } else if args.stdout {
+        Output::Stdout
+    } else {
+        Output::None
+    }
+}
+
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let scenario = args.set.load(&args.scene)?;
+    let output = output_of(args);
+    let summary = match Recording::open("clutchsim", &scenario.name, &output)? {
+        None => sim::simulate(&scenario.system, &scenario.sim, &mut NullSink)?,
+        Some(recording) => record(&scenario, recording)?,
+    };
+    if !args.quiet {
+        eprintln!("{}: configuration {}", scenario.name, summary.config);
+        for e in &summary.events {
+            eprintln!("  {}", logger::event_line(e));
+        }
+        match summary.full_engagement {
+            Some((t, w)) => eprintln!(
+                "full engagement at t = {t:.4} s, input {:.1} rpm",
+                rad_s_to_rpm(w)
+            ),
+            None => eprintln!("no full engagement within the operating range"),
+        }
+        let e = &summary.energy;
+        eprintln!(
+            "energy: input {:.1} J, load {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
+            e.input, e.load, e.kinetic_change, e.clutch_heat, e.residual
+        );
+        if let Output::Save(path) = &output {
+            eprintln!("wrote {} ({} frames)", path.display(), summary.frames);
+        }
+    }
+    if let Some(path) = &args.summary_json {
+        let text = summary_json(&summary);
+        if path.as_os_str() == "-" {
+            println!("{text}");
+        } else {
+            write_atomic(path, format!("{text}\n").as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs the simulation and logger threads and completes the recording.
+fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummary> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let cancel = cancel.clone();
+        // A second handler cannot be installed in one process (tests call this twice): ignore.
+        let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::Relaxed));
+    }
+    let plan = crate::viz::plan_for(scenario);
+    let logger = match Logger::new(recording.rec.clone(), plan) {
+        Ok(l) => l,
+        Err(e) => {
+            recording.abort();
+            return Err(e);
+        }
+    };
+    let (tx, rx) = crossbeam_channel::bounded(CHANNEL_CAPACITY);
+    let (sim_result, log_result) = std::thread::scope(|s| {
+        let log_thread = s.spawn(move || logger::drain(logger, rx));
+        let mut sink = ChannelSink {
+            tx,
+            cancel: cancel.clone(),
+        };
+        let sim_thread = s.spawn(move || sim::simulate(&scenario.system, &scenario.sim, &mut sink));
+        let sim_result = sim_thread
+            .join()
+            .map_err(|_| anyhow::anyhow!("the simulation thread panicked"));
+        let log_result = log_thread
+            .join()
+            .map_err(|_| anyhow::anyhow!("the logger thread panicked"));
+        (sim_result, log_result)
+    });
+    let outcome = (|| -> anyhow::Result<RunSummary> {
+        let logger = log_result??;
+        let summary = match sim_result? {
+            Ok(s) => s,
+            Err(SimError::SinkClosed { .. }) if cancel.load(Ordering::Relaxed) => {
+                return Err(Interrupted.into());
+            }
+            Err(e) => return Err(e).context("simulation failed"),
+        };
+        let rec = logger.finish(&summary)?;
+        let selection = crate::viz::default_selection(&summary);
+        crate::viz::blueprint::run_blueprint(selection, false, scenario.record.swing_exaggeration)
+            .send(
+                &rec,
+                rerun::blueprint::BlueprintActivation {
+                    make_active: true,
+                    make_default: true,
+                },
+            )
+            .context("sending the blueprint")?;
+        Ok(summary)
+    })();
+    match outcome {
+        Ok(summary) => {
+            if cancel.load(Ordering::Relaxed) {
+                recording.abort();
+                return Err(Interrupted.into());
+            }
+            recording.commit()?;
+            Ok(summary)
+        }
+        Err(e) => {
+            recording.abort();
+            Err(e)
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! The default layout of a run recording.
+
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::{
+    Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView, Spatial3DView,
+    StateTimelineView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+};
+use rerun::time::TimeInt;
+
+use super::paths as p;
+
+/// The run layout: clutch and gearbox on the left, time plots and state lanes in the middle,
+/// events and documents on the right; the time panel selects `selection` (s) if given.
+pub fn run_blueprint(
+    selection: Option<(f64, f64)>,
+    heatmap: bool,
+    swing_exaggeration: f64,
+) -> Blueprint {
+    let left = Vertical::new([
+        Spatial3DView::new(format!(
+            "Clutch from the rotating shoe carrier (mm; shoe swing ×{swing_exaggeration:.0}, force arrows saturate)"
+        ))
+            .with_origin(p::CLUTCH)
+            .into(),
+        Spatial2DView::new("Gearbox: active torque path")
+            .with_origin(p::GEARBOX)
+            .into(),
+    ])
+    .with_row_shares([2.2, 1.0]);
+    let middle = Vertical::new([
+        TimeSeriesView::new("Speeds (rpm)")
+            .with_origin(p::PLOT_SPEED)
+            .into(),
+        TimeSeriesView::new("Torques on shaft 2 and input (N·m)")
+            .with_origin(p::PLOT_TORQUE)
+            .into(),
+        Horizontal::new([
+            TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
+                .with_origin(p::PLOT_SLIP)
+                .into(),
+            TimeSeriesView::new("Clutch heat power (kW)")
+                .with_origin(p::PLOT_HEAT)
+                .into(),
+        ])
+        .into(),
+        StateTimelineView::new("States")
+            .with_origin(p::STATES)
+            .into(),
+    ])
+    .with_row_shares([1.3, 1.3, 1.0, 0.8]);
+    let mut docs = vec![
+        TextDocumentView::new("Run summary")
+            .with_origin(p::SUMMARY_DOC)
+            .into(),
+        TextDocumentView::new("Scene file")
+            .with_origin(p::SCENE_DOC)
+            .into(),
+        TimeSeriesView::new("Shoe: swing (deg) and peak pressure (MPa)")
+            .with_origin(p::PLOT_SHOE)
+            .into(),
+        TimeSeriesView::new("Accelerations (rad/s²)")
+            .with_origin(p::PLOT_ACCEL)
+            .into(),
+    ];
+    if heatmap {
+        docs.insert(
+            0,
+            Spatial2DView::new("Engagement probability (network)")
+                .with_origin(p::HEATMAP)
+                .into(),
+        );
+    }
+    let right = Vertical::new([
+        TextLogView::new("Events").with_origin(p::EVENTS).into(),
+        Tabs::new(docs).into(),
+    ])
+    .with_row_shares([1.0, 1.6]);
+    let mut time_panel = TimePanel::new()
+        .with_state(PanelState::Expanded)
+        .with_timeline(p::TIMELINE_TIME);
+    if let Some((a, b)) = selection {
+        time_panel = time_panel.with_time_selection(TimeInt::from_secs(a)..=TimeInt::from_secs(b));
+    }
+    Blueprint::new(
+        Horizontal::new([left.into(), middle.into(), right.into()])
+            .with_column_shares([1.25, 1.6, 1.0]),
+    )
+    .with_auto_views(false)
+    .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+    .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+    .with_time_panel(time_panel)
+}

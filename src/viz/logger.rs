@@ -1,0 +1,699 @@
+//! The logger: turns frames and events into a Rerun recording. It owns the `RecordingStream`'s
+//! clock: only it sets time, from the `t` and `index` each frame carries.
+
+use anyhow::Context as _;
+use rerun::{
+    Angle, Arrows3D, Boxes2D, Color, LineStrips3D, Mesh3D, Points3D, RecordingStream,
+    RotationAxisAngle, Scalars, SeriesLines, SeriesPoints, StateChange, StateConfiguration,
+    TextDocument, TextLog, TimeColumn, Transform3D,
+};
+
+use super::geometry::{self, ClutchDrawing, P2};
+use super::paths as p;
+use crate::physics::Configuration;
+use crate::sim::{ClutchPhase, Event, EventKind, Frame, Gear, RunSummary, SimMessage};
+use crate::units::{rad_s_to_rpm, rad_to_deg};
+
+/// Colours used throughout (Tableau 10), so a series keeps its colour in every view.
+pub mod palette {
+    use rerun::Rgba32;
+    /// Input shaft 1.
+    pub const INPUT: Rgba32 = Rgba32::from_rgb(31, 119, 180);
+    /// Driven shaft 2.
+    pub const DRIVEN: Rgba32 = Rgba32::from_rgb(255, 127, 14);
+    /// Output.
+    pub const OUTPUT: Rgba32 = Rgba32::from_rgb(44, 160, 44);
+    /// Clutch torque.
+    pub const CLUTCH: Rgba32 = Rgba32::from_rgb(214, 39, 40);
+    /// Clutch static capacity.
+    pub const CAPACITY: Rgba32 = Rgba32::from_rgb(255, 152, 150);
+    /// One-way clutch.
+    pub const OWC: Rgba32 = Rgba32::from_rgb(148, 103, 189);
+    /// Load.
+    pub const LOAD: Rgba32 = Rgba32::from_rgb(140, 86, 75);
+    /// Slip and inactive parts.
+    pub const GREY: Rgba32 = Rgba32::from_rgb(127, 127, 127);
+    /// Locked / engaged.
+    pub const LOCKED: Rgba32 = Rgba32::from_rgb(44, 160, 44);
+    /// Slipping.
+    pub const SLIPPING: Rgba32 = Rgba32::from_rgb(255, 187, 40);
+    /// Shoes swinging.
+    pub const SWINGING: Rgba32 = Rgba32::from_rgb(120, 190, 230);
+    /// Steel parts.
+    pub const STEEL: Rgba32 = Rgba32::from_unmultiplied_rgba(170, 175, 185, 255);
+    /// The drum's edges.
+    pub const DRUM: Rgba32 = Rgba32::from_rgb(150, 160, 175);
+    /// Lining.
+    pub const LINING: Rgba32 = Rgba32::from_rgb(90, 60, 40);
+}
+
+/// What the logger needs to know beyond the frames: plain data from the scenario.
+#[derive(Debug, Clone)]
+pub struct RecordingPlan {
+    /// Scene title.
+    pub title: String,
+    /// The scene file text and any `--set` overrides, shown as a document.
+    pub scene_text: String,
+    /// Clutch drawing.
+    pub drawing: ClutchDrawing,
+    /// Configuration (where the shoes sit).
+    pub config: Configuration,
+    /// Swing exaggeration of the 3D view.
+    pub swing_exaggeration: f64,
+    /// Centrifugal force at contact speed, N: the reference length of force arrows.
+    pub force_reference: f64,
+    /// Peak pressure that maps to the top of the pressure colours, Pa.
+    pub pressure_reference: f64,
+    /// n1 and n2, for the schematic's labels.
+    pub ratios: (f64, f64),
+}
+
+/// One plotted series: entity, legend name, colour.
+struct Series {
+    path: String,
+    values: Vec<f64>,
+}
+
+const N_SERIES: usize = 13;
+const FLUSH_ROWS: usize = 512;
+
+/// Logs a run into a recording stream.
+pub struct Logger {
+    rec: RecordingStream,
+    plan: RecordingPlan,
+    times: Vec<f64>,
+    steps: Vec<i64>,
+    series: Vec<Series>,
+    last_states: Option<(Gear, ClutchPhase, bool)>,
+    rows: u64,
+}
+
+fn v3(p: P2, z: f64) -> [f32; 3] {
+    [p[0] as f32, p[1] as f32, z as f32]
+}
+
+fn lerp_color(a: [u8; 3], b: [u8; 3], t: f64) -> Color {
+    let t = t.clamp(0.0, 1.0);
+    let m = |x: u8, y: u8| (x as f64 + (y as f64 - x as f64) * t).round() as u8;
+    Color::from_rgb(m(a[0], b[0]), m(a[1], b[1]), m(a[2], b[2]))
+}
+
+/// Pressure colours: pale yellow (low) to dark red (the reference pressure and above).
+fn pressure_color(fraction: f64) -> Color {
+    if fraction < 0.5 {
+        lerp_color([255, 237, 160], [253, 141, 60], fraction * 2.0)
+    } else {
+        lerp_color([253, 141, 60], [189, 0, 38], (fraction - 0.5) * 2.0)
+    }
+}
+
+impl Logger {
+    /// Logs the static parts (geometry, series styles, state lanes, scene text).
+    pub fn new(rec: RecordingStream, plan: RecordingPlan) -> anyhow::Result<Self> {
+        let series_def: [(&str, &str, rerun::Rgba32); N_SERIES] = [
+            ("speed_rpm/input", "input ω1 (rpm)", palette::INPUT),
+            ("speed_rpm/driven", "driven ω2 (rpm)", palette::DRIVEN),
+            ("speed_rpm/output", "output ω2/n2 (rpm)", palette::OUTPUT),
+            (
+                "acceleration_rad_s2/input",
+                "input α1 (rad/s²)",
+                palette::INPUT,
+            ),
+            (
+                "acceleration_rad_s2/driven",
+                "driven α2 (rad/s²)",
+                palette::DRIVEN,
+            ),
+            ("torque_nm/input", "input T_in (N·m)", palette::INPUT),
+            ("torque_nm/load", "load T_out/n2 (N·m)", palette::LOAD),
+            ("torque_nm/clutch", "clutch τ_c (N·m)", palette::CLUTCH),
+            (
+                "torque_nm/static_capacity",
+                "capacity T_s (N·m)",
+                palette::CAPACITY,
+            ),
+            ("torque_nm/one_way_clutch", "one-way λ (N·m)", palette::OWC),
+            ("slip_rpm/slip", "slip ω1 − ω2 (rpm)", palette::GREY),
+            (
+                "clutch_heat_kw/heat",
+                "clutch heat τ_c·Δω (kW)",
+                palette::CLUTCH,
+            ),
+            ("shoe/swing_deg", "shoe swing (deg)", palette::SWINGING),
+        ];
+        let mut series = Vec::new();
+        for (path, name, color) in series_def {
+            let path = format!("plots/{path}");
+            rec.log_static(
+                path.as_str(),
+                &SeriesLines::new()
+                    .with_names([name])
+                    .with_colors([color])
+                    .with_widths([1.5]),
+            )?;
+            series.push(Series {
+                path,
+                values: Vec::new(),
+            });
+        }
+        rec.log_static(
+            format!("{}/events", p::PLOT_SPEED).as_str(),
+            &SeriesPoints::new()
+                .with_names(["events"])
+                .with_colors([Color::from_rgb(255, 255, 255)])
+                .with_marker_sizes([4.0]),
+        )?;
+        rec.log_static(
+            format!("{}/peak_pressure_mpa", p::PLOT_SHOE).as_str(),
+            &SeriesLines::new()
+                .with_names(["peak pressure p_a (MPa)"])
+                .with_colors([palette::CLUTCH]),
+        )?;
+        rec.log_static(
+            p::STATE_GEAR,
+            &StateConfiguration::new()
+                .with_values(["rest", "1st gear", "shifting", "2nd gear"])
+                .with_colors([
+                    palette::GREY,
+                    palette::INPUT,
+                    palette::SLIPPING,
+                    palette::LOCKED,
+                ]),
+        )?;
+        rec.log_static(
+            p::STATE_CLUTCH,
+            &StateConfiguration::new()
+                .with_values(["open", "shoes swinging", "slipping", "locked"])
+                .with_colors([
+                    palette::GREY,
+                    palette::SWINGING,
+                    palette::SLIPPING,
+                    palette::LOCKED,
+                ]),
+        )?;
+        rec.log_static(
+            p::STATE_OWC,
+            &StateConfiguration::new()
+                .with_values(["locked (1st gear path)", "free (overrunning)"])
+                .with_colors([palette::OWC, palette::GREY]),
+        )?;
+        rec.log_static(
+            p::SCENE_DOC,
+            &TextDocument::from_markdown(format!(
+                "# Scene: {}\n\n```toml\n{}\n```\n",
+                plan.title, plan.scene_text
+            )),
+        )?;
+        let logger = Logger {
+            rec,
+            plan,
+            times: Vec::new(),
+            steps: Vec::new(),
+            series,
+            last_states: None,
+            rows: 0,
+        };
+        logger.log_static_clutch()?;
+        logger.log_gearbox(Gear::Rest, ClutchPhase::Open, true)?;
+        Ok(logger)
+    }
+
+    fn log_static_clutch(&self) -> anyhow::Result<()> {
+        let rec = &self.rec;
+        let d = &self.plan.drawing;
+        let w = d.width;
+        rec.log_static(p::CLUTCH, &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
+        // Drum: its rim edges as lines, so the shoes inside stay visible.
+        let rim: Vec<Vec<[f32; 3]>> = [
+            (d.drum_radius, -w / 2.0 - 3.0),
+            (d.drum_radius, w / 2.0 + 3.0),
+            (d.drum_radius + 5.0, w / 2.0 + 3.0),
+            (d.drum_radius + 5.0, -w / 2.0 - 3.0),
+        ]
+        .iter()
+        .map(|&(r, z)| {
+            geometry::circle(r, 120)
+                .into_iter()
+                .map(|q| v3(q, z))
+                .collect()
+        })
+        .collect();
+        rec.log_static(
+            p::DRUM,
+            &LineStrips3D::new(rim)
+                .with_radii([0.35])
+                .with_colors([palette::DRUM]),
+        )?;
+        let ticks: Vec<Vec<[f32; 3]>> = (0..24)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 24.0;
+                let (c, s) = (a.cos(), a.sin());
+                let r0 = d.drum_radius + 5.0;
+                let len = if k % 6 == 0 { 9.0 } else { 4.0 };
+                vec![
+                    v3([r0 * c, r0 * s], w / 2.0 + 3.0),
+                    v3([(r0 + len) * c, (r0 + len) * s], w / 2.0 + 3.0),
+                ]
+            })
+            .collect();
+        rec.log_static(
+            p::DRUM_TICKS,
+            &LineStrips3D::new(ticks)
+                .with_radii([0.6])
+                .with_colors([Color::from_rgb(60, 60, 70)]),
+        )?;
+        // Hub with pins.
+        let hub_inner = geometry::circle(12.0, 48);
+        let hub_outer = geometry::circle(d.pin_radius - 7.0, 48);
+        let (pos, tri) = geometry::extrude_band(&hub_inner, &hub_outer, w * 0.6);
+        rec.log_static(
+            p::HUB,
+            &Mesh3D::new(pos)
+                .with_triangle_indices(tri)
+                .with_albedo_factor(palette::STEEL),
+        )?;
+        rec.log_static(
+            format!("{}/pins", p::HUB).as_str(),
+            &Points3D::new((0..d.shoes).map(|i| v3(d.pin(i), w / 2.0 + 1.0)))
+                .with_radii([3.0])
+                .with_colors([Color::from_rgb(30, 30, 35)]),
+        )?;
+        // Shoes: body and lining meshes in each shoe's own frame (origin at its pin).
+        let (inner, outer) = geometry::outline_to_band(&d.body_outline());
+        let (body_pos, body_tri) = geometry::extrude_band(&inner, &outer, w);
+        let (l_in, l_out) = d.lining_band();
+        let (lin_pos, lin_tri) = geometry::extrude_band(&l_in, &l_out, w);
+        for i in 0..d.shoes {
+            let base = format!("{}{}", p::SHOE_PREFIX, i);
+            rec.log_static(
+                format!("{base}/body").as_str(),
+                &Mesh3D::new(body_pos.clone())
+                    .with_triangle_indices(body_tri.clone())
+                    .with_albedo_factor(palette::STEEL),
+            )?;
+            rec.log_static(
+                format!("{base}/lining").as_str(),
+                &Mesh3D::new(lin_pos.clone())
+                    .with_triangle_indices(lin_tri.clone())
+                    .with_albedo_factor(palette::LINING),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The gearbox side view: shaft 1 → clutch → shaft 2 on top, the output shaft below, the
+    /// first-gear pair through the one-way clutch on the left, the second-gear pair on the right.
+    fn log_gearbox(&self, gear: Gear, clutch: ClutchPhase, owc_locked: bool) -> anyhow::Result<()> {
+        let rec = &self.rec;
+        let (n1, n2) = self.plan.ratios;
+        let active = rerun::Rgba32::from_rgb(230, 85, 13);
+        let idle = rerun::Rgba32::from_rgb(150, 150, 150);
+        let first = owc_locked && gear != Gear::Rest;
+        let clutch_color = match clutch {
+            ClutchPhase::Locked => palette::LOCKED,
+            ClutchPhase::Slipping => palette::SLIPPING,
+            _ => idle,
+        };
+        let second = matches!(clutch, ClutchPhase::Locked | ClutchPhase::Slipping);
+        let c = |on: bool| if on { active } else { idle };
+        let moving = gear != Gear::Rest;
+        // Side view, y down: shafts 1 and 2 in line on top, the output shaft below.
+        let parts: [(&str, [f32; 2], [f32; 2], rerun::Rgba32); 9] = [
+            ("input_shaft", [0.0, -2.0], [62.0, 4.0], c(moving)),
+            ("clutch", [62.0, -16.0], [16.0, 32.0], clutch_color),
+            ("driven_shaft", [78.0, -2.0], [92.0, 4.0], c(second)),
+            ("first_gear_pinion", [18.0, -8.0], [6.0, 16.0], c(first)),
+            ("first_gear_mesh", [19.5, 8.0], [3.0, 52.0], c(first)),
+            (
+                "one_way_clutch",
+                [12.0, 60.0],
+                [18.0, 16.0],
+                if owc_locked { palette::OWC } else { idle },
+            ),
+            ("second_gear_pinion", [140.0, -12.0], [6.0, 24.0], c(second)),
+            ("second_gear_mesh", [141.5, 12.0], [3.0, 52.0], c(second)),
+            ("output_shaft", [30.0, 66.0], [140.0, 4.0], c(moving)),
+        ];
+        for (name, min, size, color) in parts {
+            rec.log(
+                format!("{}/{name}", p::GEARBOX).as_str(),
+                &Boxes2D::from_mins_and_sizes([min], [size])
+                    .with_colors([color])
+                    .with_radii([0.6]),
+            )?;
+        }
+        let labels: [([f32; 2], String); 7] = [
+            ([10.0, -24.0], "shaft 1 (input)".into()),
+            ([70.0, -24.0], format!("clutch: {}", clutch.label())),
+            ([112.0, -10.0], "shaft 2 (driven)".into()),
+            ([21.0, 34.0], format!("1st gear n1 = {n1}")),
+            (
+                [21.0, 88.0],
+                format!(
+                    "one-way clutch: {}",
+                    if owc_locked { "locked" } else { "free" }
+                ),
+            ),
+            ([143.0, 34.0], format!("2nd gear n2 = {n2}")),
+            ([150.0, 80.0], "output".into()),
+        ];
+        rec.log(
+            format!("{}/labels", p::GEARBOX).as_str(),
+            &rerun::Points2D::new(labels.iter().map(|l| l.0))
+                .with_radii([0.1])
+                .with_colors([Color::from_rgb(220, 220, 220)])
+                .with_labels(labels.iter().map(|l| l.1.clone())),
+        )?;
+        Ok(())
+    }
+
+    fn set_time(&self, f: &Frame) {
+        self.rec.set_duration_secs(p::TIMELINE_TIME, f.t);
+        self.rec.set_time_sequence(p::TIMELINE_STEP, f.index as i64);
+        match f.event {
+            Some(e) => self.rec.set_time_sequence(p::TIMELINE_EVENT, e as i64),
+            None => self.rec.disable_timeline(p::TIMELINE_EVENT),
+        }
+    }
+
+    /// Logs one frame.
+    pub fn frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+        self.set_time(f);
+        self.log_clutch(f)?;
+        let states = (f.gear, f.clutch, f.owc_locked);
+        if self.last_states != Some(states) {
+            let rec = &self.rec;
+            if self.last_states.map(|s| s.0) != Some(f.gear) {
+                rec.log(p::STATE_GEAR, &StateChange::single(f.gear.label()))?;
+            }
+            if self.last_states.map(|s| s.1) != Some(f.clutch) {
+                rec.log(p::STATE_CLUTCH, &StateChange::single(f.clutch.label()))?;
+            }
+            if self.last_states.map(|s| s.2) != Some(f.owc_locked) {
+                let s = if f.owc_locked {
+                    "locked (1st gear path)"
+                } else {
+                    "free (overrunning)"
+                };
+                rec.log(p::STATE_OWC, &StateChange::single(s))?;
+            }
+            self.log_gearbox(f.gear, f.clutch, f.owc_locked)?;
+            self.last_states = Some(states);
+        }
+        let values = [
+            rad_s_to_rpm(f.input.speed),
+            rad_s_to_rpm(f.driven.speed),
+            rad_s_to_rpm(f.output_speed),
+            f.input.acceleration,
+            f.driven.acceleration,
+            f.input_torque,
+            f.load_torque / self.plan.ratios.1,
+            f.clutch_torque,
+            f.static_capacity,
+            f.owc_torque,
+            rad_s_to_rpm(f.slip_speed),
+            f.clutch_heat_power * 1e-3,
+            rad_to_deg(f.shoe.swing_angle),
+        ];
+        self.times.push(f.t);
+        self.steps.push(f.index as i64);
+        for (s, v) in self.series.iter_mut().zip(values) {
+            s.values.push(v);
+        }
+        self.rec.log(
+            format!("{}/peak_pressure_mpa", p::PLOT_SHOE).as_str(),
+            &Scalars::single(f.shoe.peak_pressure * 1e-6),
+        )?;
+        self.rows += 1;
+        if self.times.len() >= FLUSH_ROWS {
+            self.flush_series()?;
+        }
+        Ok(())
+    }
+
+    /// Sends the buffered plot rows as columns: one call per series instead of one per row.
+    fn flush_series(&mut self) -> anyhow::Result<()> {
+        if self.times.is_empty() {
+            return Ok(());
+        }
+        let time = TimeColumn::new_duration_secs(p::TIMELINE_TIME, self.times.iter().copied());
+        let step = TimeColumn::new_sequence(p::TIMELINE_STEP, self.steps.iter().copied());
+        for s in &mut self.series {
+            let values = std::mem::take(&mut s.values);
+            self.rec.send_columns(
+                s.path.as_str(),
+                [time.clone(), step.clone()],
+                Scalars::new(values).columns_of_unit_batches()?,
+            )?;
+        }
+        self.times.clear();
+        self.steps.clear();
+        Ok(())
+    }
+
+    fn log_clutch(&self, f: &Frame) -> anyhow::Result<()> {
+        let rec = &self.rec;
+        let d = &self.plan.drawing;
+        let phi = f.shoe.swing_angle * self.plan.swing_exaggeration;
+        let z_top = d.width / 2.0;
+        // The drum turns at the slip angle relative to the carrier.
+        rec.log(
+            p::DRUM,
+            &Transform3D::from_rotation(RotationAxisAngle::new(
+                [0.0, 0.0, 1.0],
+                Angle::from_radians((f.drum_angle - f.carrier_angle) as f32),
+            )),
+        )?;
+        for i in 0..d.shoes {
+            rec.log(
+                format!("{}{}", p::SHOE_PREFIX, i).as_str(),
+                &Transform3D::from_translation_rotation(
+                    v3(d.pin(i), 0.0),
+                    RotationAxisAngle::new(
+                        [0.0, 0.0, 1.0],
+                        Angle::from_radians((d.pin_angle(i) - phi) as f32),
+                    ),
+                ),
+            )?;
+        }
+        let springs: Vec<Vec<[f32; 3]>> = (0..d.shoes)
+            .map(|i| {
+                let (s1, s2) = d.spring_anchors(i, phi);
+                ClutchDrawing::spring_coil(s1, s2, 7, 2.2)
+                    .into_iter()
+                    .map(|q| v3(q, z_top * 0.5))
+                    .collect()
+            })
+            .collect();
+        rec.log(
+            p::SPRINGS,
+            &LineStrips3D::new(springs)
+                .with_radii([0.5])
+                .with_colors([Color::from_rgb(40, 110, 200)]),
+        )?;
+
+        // Forces: arrow lengths saturate at 40 mm, the label carries the value.
+        let arrow_len = |force: f64| 40.0 * force / (force + self.plan.force_reference.max(1e-9));
+        let mut origins = Vec::new();
+        let mut vectors = Vec::new();
+        for i in 0..d.shoes {
+            let cm = d.centre_of_mass(i, phi);
+            let rn = cm[0].hypot(cm[1]).max(1e-9);
+            let l = arrow_len(f.shoe.centrifugal_force);
+            origins.push(v3(cm, z_top + 2.0));
+            vectors.push([(cm[0] / rn * l) as f32, (cm[1] / rn * l) as f32, 0.0]);
+        }
+        rec.log(
+            p::FORCE_CENTRIFUGAL,
+            &Arrows3D::from_vectors(vectors)
+                .with_origins(origins)
+                .with_radii([0.8])
+                .with_colors([Color::from_rgb(31, 119, 180)])
+                .with_labels(first_label(
+                    d.shoes,
+                    format!("centrifugal {:.0} N", f.shoe.centrifugal_force),
+                )),
+        )?;
+        // Friction on a shoe follows the torque on the carrier: −τ_c (A) or +τ_c (B).
+        let carrier_torque = match self.plan.config {
+            Configuration::A => -f.clutch_torque,
+            Configuration::B => f.clutch_torque,
+        };
+        let (mut n_o, mut n_v, mut f_o, mut f_v, mut arcs, mut arc_colors) = (
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+        );
+        if f.shoe.on_drum {
+            for i in 0..d.shoes {
+                let (mid, normal) = d.lining_mid(i, phi);
+                let ln = arrow_len(f.shoe.normal_force);
+                n_o.push(v3(
+                    [mid[0] + normal[0] * ln, mid[1] + normal[1] * ln],
+                    z_top + 2.0,
+                ));
+                n_v.push([(-normal[0] * ln) as f32, (-normal[1] * ln) as f32, 0.0]);
+                let lf = arrow_len(f.shoe.friction_force) * carrier_torque.signum();
+                let tangent = [-normal[1], normal[0]];
+                f_o.push(v3(mid, z_top + 2.0));
+                f_v.push([(tangent[0] * lf) as f32, (tangent[1] * lf) as f32, 0.0]);
+                let arc = d.contact_arc(i, phi, 16);
+                for w in arc.windows(2) {
+                    arcs.push(vec![v3(w[0].0, z_top + 0.5), v3(w[1].0, z_top + 0.5)]);
+                    let p_local = f.shoe.peak_pressure * 0.5 * (w[0].1 + w[1].1);
+                    arc_colors.push(pressure_color(
+                        p_local / self.plan.pressure_reference.max(1.0),
+                    ));
+                }
+            }
+        }
+        rec.log(
+            p::FORCE_NORMAL,
+            &Arrows3D::from_vectors(n_v)
+                .with_origins(n_o)
+                .with_radii([0.8])
+                .with_colors([Color::from_rgb(120, 120, 120)])
+                .with_labels(first_label(
+                    d.shoes,
+                    format!("normal {:.0} N", f.shoe.normal_force),
+                )),
+        )?;
+        rec.log(
+            p::FORCE_FRICTION,
+            &Arrows3D::from_vectors(f_v)
+                .with_origins(f_o)
+                .with_radii([0.8])
+                .with_colors([palette::CLUTCH])
+                .with_labels(first_label(
+                    d.shoes,
+                    format!("friction {:.0} N", f.shoe.friction_force),
+                )),
+        )?;
+        rec.log(
+            p::CONTACT,
+            &LineStrips3D::new(arcs)
+                .with_radii([1.4])
+                .with_colors(arc_colors)
+                .with_labels(if f.shoe.on_drum {
+                    vec![format!("p_a = {:.2} MPa", f.shoe.peak_pressure * 1e-6)]
+                } else {
+                    Vec::new()
+                }),
+        )?;
+        Ok(())
+    }
+
+    /// Logs one event: a text line with its numbers and a marker on the speed plot.
+    pub fn event(&mut self, e: &Event) -> anyhow::Result<()> {
+        let rec = &self.rec;
+        rec.set_duration_secs(p::TIMELINE_TIME, e.t);
+        rec.disable_timeline(p::TIMELINE_STEP);
+        rec.set_time_sequence(p::TIMELINE_EVENT, e.index as i64);
+        let level = match e.kind {
+            EventKind::BreakAway | EventKind::OperatingLimit => rerun::TextLogLevel::WARN,
+            _ => rerun::TextLogLevel::INFO,
+        };
+        rec.log(p::EVENTS, &TextLog::new(event_line(e)).with_level(level))?;
+        rec.log(
+            format!("{}/events", p::PLOT_SPEED).as_str(),
+            &Scalars::single(rad_s_to_rpm(e.input_speed)),
+        )?;
+        Ok(())
+    }
+
+    /// Flushes the plots and logs the run summary.
+    pub fn finish(mut self, summary: &RunSummary) -> anyhow::Result<RecordingStream> {
+        self.flush_series()?;
+        self.rec.log_static(
+            p::SUMMARY_DOC,
+            &TextDocument::from_markdown(summary_markdown(&self.plan.title, summary)),
+        )?;
+        Ok(self.rec)
+    }
+
+    /// Frames logged so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+}
+
+/// A label on the first of `n` instances only, so a batch of arrows carries one label.
+fn first_label(n: usize, label: String) -> Vec<String> {
+    let mut v = vec![String::new(); n];
+    if let Some(first) = v.first_mut() {
+        *first = label;
+    }
+    v
+}
+
+/// One line describing an event, for logs and terminals.
+pub fn event_line(e: &Event) -> String {
+    format!(
+        "#{} {} at t = {:.4} s: input {:.1} rpm, driven {:.1} rpm, τ_req {:.2} N·m vs T_s {:.2} N·m — {}",
+        e.index,
+        e.kind.name(),
+        e.t,
+        rad_s_to_rpm(e.input_speed),
+        rad_s_to_rpm(e.driven_speed),
+        e.required_torque,
+        e.static_capacity,
+        e.detail
+    )
+}
+
+/// The run summary as Markdown.
+pub fn summary_markdown(title: &str, s: &RunSummary) -> String {
+    let mut md = format!("# Run summary: {title}\n\nConfiguration **{}**. ", s.config);
+    match s.full_engagement {
+        Some((t, w)) => {
+            md += &format!(
+                "Full engagement (first lock-up) at **t = {t:.3} s, input {:.0} rpm**.\n\n",
+                rad_s_to_rpm(w)
+            )
+        }
+        None => md += "**No full engagement** within the operating range.\n\n",
+    }
+    md += "| # | event | t (s) | input (rpm) | driven (rpm) |\n|---|---|---|---|---|\n";
+    for e in &s.events {
+        md += &format!(
+            "| {} | {} | {:.4} | {:.1} | {:.1} |\n",
+            e.index,
+            e.kind.name(),
+            e.t,
+            rad_s_to_rpm(e.input_speed),
+            rad_s_to_rpm(e.driven_speed)
+        );
+    }
+    let en = &s.energy;
+    md += &format!(
+        "\n**Energy (kJ)**: input {:.3}, load {:.3}, kinetic change {:.3}, clutch heat {:.3}, residual {:.2e} J ({:.1e} of input).\n\n",
+        en.input * 1e-3,
+        en.load * 1e-3,
+        en.kinetic_change * 1e-3,
+        en.clutch_heat * 1e-3,
+        en.residual,
+        en.residual / en.input.abs().max(1e-300)
+    );
+    md += &format!(
+        "Integrator: {} steps ({} rejected), {} derivative evaluations; {} frames logged.\n",
+        s.steps, s.rejected_steps, s.evaluations, s.frames
+    );
+    md
+}
+
+/// Runs the logger on the receiving end of the simulation channel until it closes.
+pub fn drain(
+    mut logger: Logger,
+    rx: crossbeam_channel::Receiver<SimMessage>,
+) -> anyhow::Result<Logger> {
+    for msg in rx {
+        match msg {
+            SimMessage::Frame(f) => logger.frame(&f).context("logging a frame")?,
+            SimMessage::Event(e) => logger.event(&e).context("logging an event")?,
+        }
+    }
+    Ok(logger)
+}

@@ -1,0 +1,58 @@
+//! Visualization: turns plain simulation data into Rerun recordings. The physics never calls in
+//! here; data flows from the simulator's frames to the logger thread over a bounded channel.
+
+pub mod blueprint;
+pub mod geometry;
+pub mod logger;
+pub mod output;
+pub mod paths;
+
+use crate::scene::Scenario;
+use crate::sim::{EventKind, RunSummary};
+
+/// The logger's plan for a scene.
+pub fn plan_for(scenario: &Scenario) -> logger::RecordingPlan {
+    let sys = &scenario.system;
+    let clutch = &sys.clutch;
+    let mut scene_text = scenario.source.clone();
+    if !scenario.overrides.is_empty() {
+        scene_text += &format!(
+            "\n# overridden on the command line:\n# --set {}\n",
+            scenario.overrides.join("\n# --set ")
+        );
+    }
+    let reference_speed = clutch.contact_speed() * 1.8;
+    logger::RecordingPlan {
+        title: scenario.name.clone(),
+        scene_text,
+        drawing: geometry::ClutchDrawing::new(clutch),
+        config: sys.config,
+        swing_exaggeration: scenario.record.swing_exaggeration,
+        force_reference: clutch.centrifugal_force(clutch.contact_speed()),
+        pressure_reference: clutch
+            .contact_pressure(
+                reference_speed,
+                crate::physics::Friction::Static,
+                crate::physics::ShoeAction::Energizing,
+            )
+            .max(1.0),
+        ratios: (sys.gearbox.first_ratio, sys.gearbox.second_ratio),
+    }
+}
+
+/// The time range the recording opens on: from the upshift start (or shoe contact) shortly
+/// before the first lock-up to just after it; the whole run if it never locks up.
+pub fn default_selection(summary: &RunSummary) -> Option<(f64, f64)> {
+    let lock = summary
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::LockUp)?;
+    let start = summary
+        .events
+        .iter()
+        .filter(|e| e.t < lock.t && e.kind == EventKind::UpshiftStart)
+        .map(|e| e.t)
+        .fold(lock.t, f64::min);
+    let margin = 0.15 * (lock.t - start).max(0.2);
+    Some(((start - margin).max(0.0), lock.t + margin))
+}

@@ -1,0 +1,114 @@
+//! Where a recording goes, and the promise that a saved file is complete or absent.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use rerun::RecordingStream;
+
+/// Recording destination chosen on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Output {
+    /// No recording (headless run).
+    None,
+    /// Write an `.rrd` file: to a temporary name first, renamed when complete.
+    Save(PathBuf),
+    /// Spawn a Rerun viewer.
+    Spawn,
+    /// Stream to a running viewer (default `rerun+http://127.0.0.1:9876/proxy`).
+    Connect(Option<String>),
+    /// Write the recording to standard output.
+    Stdout,
+}
+
+/// An open recording.
+pub struct Recording {
+    /// The stream to log to.
+    pub rec: RecordingStream,
+    file: Option<(PathBuf, PathBuf)>,
+}
+
+/// The temporary name a recording is written under until it is complete.
+pub fn partial_path(target: &Path) -> PathBuf {
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    target.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+}
+
+impl Recording {
+    /// Opens the destination; `None` for [`Output::None`].
+    pub fn open(
+        app: &'static str,
+        name: &str,
+        output: &Output,
+    ) -> anyhow::Result<Option<Recording>> {
+        let builder = rerun::RecordingStreamBuilder::new(app).recording_name(name.to_owned());
+        let (rec, file) = match output {
+            Output::None => return Ok(None),
+            Output::Save(path) => {
+                let tmp = partial_path(path);
+                let rec = builder.save(&tmp).with_context(|| {
+                    format!("cannot write a recording next to {}", path.display())
+                })?;
+                (rec, Some((tmp, path.clone())))
+            }
+            Output::Spawn => (
+                builder
+                    .spawn()
+                    .context("cannot spawn a Rerun viewer (is `rerun` on PATH?)")?,
+                None,
+            ),
+            Output::Connect(url) => {
+                let rec = match url {
+                    Some(u) => builder.connect_grpc_opts(u.as_str()),
+                    None => builder.connect_grpc(),
+                }
+                .context("cannot connect to a Rerun viewer")?;
+                (rec, None)
+            }
+            Output::Stdout => (
+                builder
+                    .stdout()
+                    .context("cannot write the recording to stdout")?,
+                None,
+            ),
+        };
+        Ok(Some(Recording { rec, file }))
+    }
+
+    /// Flushes everything and, for a file, renames it to its final name.
+    pub fn commit(self) -> anyhow::Result<()> {
+        self.rec
+            .flush_blocking()
+            .context("flushing the recording")?;
+        self.rec.disconnect();
+        drop(self.rec);
+        if let Some((tmp, target)) = &self.file {
+            std::fs::rename(tmp, target).with_context(|| {
+                format!("cannot move the finished recording to {}", target.display())
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Drops the recording; a file being written is deleted.
+    pub fn abort(self) {
+        self.rec.disconnect();
+        drop(self.rec);
+        if let Some((tmp, _)) = &self.file {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so the
+/// file is complete or absent.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let tmp = partial_path(path);
+    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot write {}", path.display())
+    })
+}

@@ -1,0 +1,67 @@
+//! Every entity path and timeline name of a clutchsim recording, in one place. Tests and the
+//! README refer to these; change them only with a note in the README.
+
+/// Simulated time (duration).
+pub const TIMELINE_TIME: &str = "sim_time";
+/// Frame number (sequence).
+pub const TIMELINE_STEP: &str = "step";
+/// Event number (sequence), set on event frames only: step through it event by event.
+pub const TIMELINE_EVENT: &str = "event";
+
+/// Root of the 3D clutch, drawn in the shoe carrier's rotating frame, mm.
+pub const CLUTCH: &str = "world/clutch";
+/// The drum: rotates at the slip angle in the carrier frame.
+pub const DRUM: &str = "world/clutch/drum";
+/// Tick marks on the drum rim (children of the drum, so they show its rotation).
+pub const DRUM_TICKS: &str = "world/clutch/drum/ticks";
+/// Hub and pins.
+pub const HUB: &str = "world/clutch/hub";
+/// Shoe i's frame (pin position, swing rotation): `world/clutch/shoe_{i}`.
+pub const SHOE_PREFIX: &str = "world/clutch/shoe_";
+/// Springs between the shoes.
+pub const SPRINGS: &str = "world/clutch/springs";
+/// Lining/drum contact arcs, coloured by pressure.
+pub const CONTACT: &str = "world/clutch/contact";
+/// Centrifugal force arrows.
+pub const FORCE_CENTRIFUGAL: &str = "world/clutch/forces/centrifugal";
+/// Drum normal force resultants on the shoes.
+pub const FORCE_NORMAL: &str = "world/clutch/forces/drum_normal";
+/// Drum friction force resultants on the shoes.
+pub const FORCE_FRICTION: &str = "world/clutch/forces/drum_friction";
+/// Text in the 3D view (swing exaggeration, legend).
+pub const CLUTCH_LABEL: &str = "world/clutch/label";
+
+/// Root of the gearbox schematic (a 2D side view).
+pub const GEARBOX: &str = "gearbox";
+
+/// Speeds, rpm.
+pub const PLOT_SPEED: &str = "plots/speed_rpm";
+/// Accelerations, rad/s².
+pub const PLOT_ACCEL: &str = "plots/acceleration_rad_s2";
+/// Torques, N·m.
+pub const PLOT_TORQUE: &str = "plots/torque_nm";
+/// Slip speed, rpm.
+pub const PLOT_SLIP: &str = "plots/slip_rpm";
+/// Clutch heat power, kW.
+pub const PLOT_HEAT: &str = "plots/clutch_heat_kw";
+/// Shoe swing angle (deg) and peak pressure (MPa).
+pub const PLOT_SHOE: &str = "plots/shoe";
+
+/// State lanes.
+pub const STATES: &str = "states";
+/// Gear lane.
+pub const STATE_GEAR: &str = "states/gear";
+/// Clutch phase lane.
+pub const STATE_CLUTCH: &str = "states/centrifugal_clutch";
+/// One-way clutch lane.
+pub const STATE_OWC: &str = "states/one_way_clutch";
+
+/// Text log of events.
+pub const EVENTS: &str = "events";
+/// The scene file.
+pub const SCENE_DOC: &str = "docs/scene";
+/// The run summary.
+pub const SUMMARY_DOC: &str = "docs/summary";
+
+/// Engagement heatmap (probability image, axes, points).
+pub const HEATMAP: &str = "heatmap";

@@ -1,0 +1,178 @@
+use super::{clutchsim, scene, text};
+
+#[test]
+fn check_accepts_every_shipped_scene() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenes: Vec<String> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes"))
+        .expect("scenes folder")
+        .map(|e| e.expect("entry").path().display().to_string())
+        .filter(|p| p.ends_with(".toml"))
+        .collect();
+    assert!(scenes.len() >= 5);
+    let args: Vec<&str> = std::iter::once("check")
+        .chain(scenes.iter().map(String::as_str))
+        .collect();
+    let out = clutchsim(dir.path(), &args);
+    assert!(out.status.success(), "{:?}", text(&out));
+}
+
+#[test]
+fn bad_scenes_exit_2_naming_file_key_line_and_range() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let cases = [
+        (
+            "typo.toml",
+            "[clutch]\nshoe_mas_kg = 0.1\n",
+            vec!["typo.toml:2", "shoe_mas_kg", "did you mean `shoe_mass_kg`"],
+        ),
+        (
+            "range.toml",
+            "[clutch]\nmu_static = 0.2\nlining_gap_mm = 7\n",
+            vec![
+                "range.toml:3",
+                "clutch.lining_gap_mm",
+                "7",
+                "smaller than body_clearance_mm",
+            ],
+        ),
+        (
+            "syntax.toml",
+            "[clutch\n",
+            vec!["syntax.toml:1", "invalid TOML"],
+        ),
+        (
+            "lock.toml",
+            "[clutch]\nmu_static = 0.9\nmu_dynamic = 0.5\n",
+            vec!["self-locks", "0.738"],
+        ),
+        (
+            "config.toml",
+            "[gearbox]\nconfiguration = \"C\"\n",
+            vec!["config.toml:2", "gearbox.configuration", "A or B"],
+        ),
+    ];
+    for (name, body, needles) in cases {
+        std::fs::write(dir.path().join(name), body).expect("write");
+        let out = clutchsim(dir.path(), &["check", name]);
+        let (_, err) = text(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: {err:?} should contain {n:?}");
+        }
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let out = clutchsim(dir.path(), &["check", "missing.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out).1.contains("missing.toml: cannot read"),
+        "{:?}",
+        text(&out)
+    );
+}
+
+#[test]
+fn clutch_json_has_the_documented_fields_and_values() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "clutch",
+            &scene("paper_clutch.toml"),
+            "--rpm",
+            "0,1761,4000",
+            "--json",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let w = v["contact_speed_rad_s"].as_f64().expect("number");
+    assert!((w - 184.4177).abs() < 1e-3, "{w}");
+    assert!((v["self_lock_mu"].as_f64().expect("number") - 0.7383).abs() < 1e-3);
+    let pts = v["points"].as_array().expect("points");
+    assert_eq!(pts.len(), 3);
+    assert_eq!(pts[0]["torque_static_energizing_nm"], 0.0);
+    assert_eq!(pts[1]["in_contact"], false);
+    let p = &pts[2];
+    for key in [
+        "rpm",
+        "torque_dynamic_energizing_nm",
+        "torque_dynamic_deenergizing_nm",
+        "torque_static_energizing_nm",
+        "torque_static_deenergizing_nm",
+        "max_pressure_static_energizing_mpa",
+        "swing_angle_deg",
+        "in_contact",
+    ] {
+        assert!(!p[key].is_null(), "missing {key}");
+    }
+    let te = p["torque_static_energizing_nm"].as_f64().expect("number");
+    let td = p["torque_dynamic_energizing_nm"].as_f64().expect("number");
+    assert!(te > 2.0 * td, "static {te} vs dynamic {td}");
+}
+
+#[test]
+fn set_overrides_and_bad_flags() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("paper_clutch.toml");
+    let out = clutchsim(
+        dir.path(),
+        &["clutch", &s, "--json", "--set", "clutch.shoe_mass_kg=0.2"],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    // ω_e ∝ 1/sqrt(m): doubling the mass divides it by sqrt(2).
+    let w = v["contact_speed_rad_s"].as_f64().expect("number");
+    assert!((w - 184.4177 / 2f64.sqrt()).abs() < 1e-3, "{w}");
+    let out = clutchsim(
+        dir.path(),
+        &["clutch", &s, "--set", "clutch.shoe_mass_kg=heavy"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let out = clutchsim(dir.path(), &["clutch", &s, "--rpm", "10:1:1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out).1.contains("--rpm"));
+    let out = clutchsim(dir.path(), &["frobnicate"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn run_summary_json_lists_the_paper_events() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_b.toml"),
+            "--summary-json",
+            "-",
+            "-q",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["config"], "B");
+    let kinds: Vec<&str> = v["events"]
+        .as_array()
+        .expect("events")
+        .iter()
+        .map(|e| e["kind"].as_str().expect("kind"))
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            "shoe_contact",
+            "upshift_start",
+            "lock_up",
+            "break_away",
+            "downshift",
+            "shoe_release",
+            "operating_limit"
+        ]
+    );
+    let fe = &v["full_engagement"];
+    assert!(fe["input_rpm"].as_f64().expect("rpm") > 5000.0);
+    let e = &v["energy_j"];
+    let residual = e["residual"].as_f64().expect("residual").abs();
+    assert!(residual < 1e-5 * e["input"].as_f64().expect("input"));
+    assert!(v["steps"].as_u64().expect("steps") > 10);
+    assert_eq!(v["frames_logged"], 0);
+}

@@ -1,0 +1,115 @@
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+
+use super::{clutchsim, scene, text};
+
+/// Temporal rows per entity (every logged entity is listed) and timeline names of the recording store in an .rrd file, plus whether a
+/// blueprint came with it.
+fn read_back(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>, bool) {
+    let reader = std::io::BufReader::new(std::fs::File::open(path).expect("recording exists"));
+    let mut rows = BTreeMap::new();
+    let mut timelines = BTreeSet::new();
+    let mut blueprint = false;
+    for msg in DecoderApp::decode_lazy(reader) {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.expect("decodes") {
+            if !store.is_recording() {
+                blueprint = true;
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk");
+            // Static rows (styles, geometry, documents) mark presence; only temporal rows count.
+            let n = if chunk.is_static() {
+                0
+            } else {
+                chunk.num_rows()
+            };
+            *rows.entry(chunk.entity_path().to_string()).or_default() += n;
+            timelines.extend(chunk.timelines().keys().map(|t| t.as_str().to_owned()));
+        }
+    }
+    (rows, timelines, blueprint)
+}
+
+#[test]
+fn paper_recording_has_the_documented_entities_timelines_and_rows() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_a.toml"),
+            "--save",
+            "a.rrd",
+            "--summary-json",
+            "s.json",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    // Nothing but the finished files is left behind.
+    let names: BTreeSet<String> = std::fs::read_dir(dir.path())
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        BTreeSet::from(["a.rrd".to_string(), "s.json".to_string()])
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("s.json")).expect("json"))
+            .expect("valid");
+    let frames = summary["frames_logged"].as_u64().expect("frames") as usize;
+    let events = summary["events"].as_array().expect("events").len();
+
+    let (rows, timelines, blueprint) = read_back(&dir.path().join("a.rrd"));
+    assert!(blueprint, "a default blueprint is stored");
+    for t in ["sim_time", "step", "event"] {
+        assert!(timelines.contains(t), "timeline {t} in {timelines:?}");
+    }
+    // Every frame is a row of every plot and of the 3D shoe transforms; every event a text line.
+    for entity in [
+        "/plots/speed_rpm/input",
+        "/plots/torque_nm/clutch",
+        "/plots/slip_rpm/slip",
+        "/world/clutch/shoe_0",
+        "/world/clutch/springs",
+    ] {
+        assert_eq!(
+            rows.get(entity).copied(),
+            Some(frames),
+            "{entity}: {:?}",
+            rows.get(entity)
+        );
+    }
+    assert_eq!(rows.get("/events").copied(), Some(events));
+    for entity in [
+        "/states/gear",
+        "/states/centrifugal_clutch",
+        "/states/one_way_clutch",
+        "/docs/scene",
+        "/docs/summary",
+        "/gearbox/clutch",
+        "/world/clutch/drum",
+    ] {
+        assert!(
+            rows.contains_key(entity),
+            "{entity} missing from {:?}",
+            rows.keys().collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn a_failed_run_leaves_no_recording() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("bad.toml"), "[clutch]\nshoe_mass_kg = 0\n").expect("write");
+    let out = clutchsim(dir.path(), &["run", "bad.toml", "--save", "x.rrd"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_dir(dir.path()).expect("dir").count(),
+        1,
+        "only the scene is there"
+    );
+}
