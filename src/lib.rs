@@ -13,5 +13,6 @@ pub mod physics;
 pub mod scene;
 pub mod sim;
 pub mod surrogate;
+pub mod sweep;
 pub mod units;
 pub mod viz;

@@ -55,6 +55,37 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             );
         }
     }
+    if want("sweep") {
+        // The source's grid: 30 preloads × 29 masses × 3 scales × 2 configurations.
+        let scene = Scenario::load(&dir.join("scooter_config_a.toml"), &[])?;
+        let pre = super::parse_values("22.5:675:22.5", "preload")?;
+        let mass = super::parse_values("0.01:0.15:0.005", "mass")?;
+        let points = crate::sweep::grid(
+            &crate::physics::Configuration::ALL,
+            &pre,
+            &mass,
+            &[0.95, 0.975, 1.0],
+        );
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let mut per_thread = Vec::new();
+        for threads in [1, 2] {
+            let wall = median_secs(args.repeat, || {
+                let _ = crate::sweep::run(&scene, &points, threads, &|| {}, &never);
+            });
+            per_thread.push(wall);
+            println!(
+                "sweep {} designs (source grid, A and B) on {threads} thread(s): {:.3} s, {:.0} designs/s (median of {})",
+                points.len(),
+                wall,
+                points.len() as f64 / wall,
+                args.repeat
+            );
+        }
+        println!(
+            "sweep speed-up 1 → 2 threads: {:.2}× (linear would be 2.00×)",
+            per_thread[0] / per_thread[1]
+        );
+    }
     if want("record") {
         let tmp = tempfile_dir()?;
         let scene = dir.join("paper_config_a.toml");

@@ -4,6 +4,7 @@
 mod bench_cmd;
 mod clutch_cmd;
 mod run_cmd;
+mod sweep_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,12 +57,98 @@ pub enum Command {
     /// Measure the performance targets (build with --release): simulation speed, recording
     /// wall time, and more as sections are named.
     Bench(BenchArgs),
+    /// Sweep spring preload × shoe mass (× geometry scale) for configurations A and B.
+    ///
+    /// Each design runs the scene's drive until its first lock-up. Rows come in a canonical
+    /// order (configuration, preload, mass, scale ascending) whatever the thread count or shard.
+    /// The CSV is written complete or not at all (Ctrl-C leaves nothing).
+    Sweep(SweepArgs),
+    /// Join shard outputs of `sweep --shard K/N` into the file one process would have written.
+    Merge(MergeArgs),
+    /// Find the preload (or shoe mass) that fully engages at a target input speed.
+    Design(DesignArgs),
+}
+
+/// `clutchsim sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Scene whose drive and clutch the designs vary.
+    pub scene: PathBuf,
+    /// Nominal spring preloads, N: `start:stop:step` (inclusive) or a comma list.
+    #[arg(long)]
+    pub preload_n: String,
+    /// Shoe masses, kg: `start:stop:step` or a comma list.
+    #[arg(long)]
+    pub mass_kg: String,
+    /// Geometry scales [default: the scene's].
+    #[arg(long)]
+    pub geo_scale: Option<String>,
+    /// Configurations.
+    #[arg(long, default_value = "A,B")]
+    pub configs: String,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Also write the results as a Rerun recording.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Compute only shard K of N (1-based), e.g. for an array job.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// No progress bar or summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Scene overrides.
+    #[command(flatten)]
+    pub set: SetArgs,
+}
+
+/// `clutchsim merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard CSV files, in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+}
+
+/// `clutchsim design`.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// Scene whose drive to use.
+    pub scene: PathBuf,
+    /// Input speed at which the clutch should lock up, rpm.
+    #[arg(long)]
+    pub target_rpm: f64,
+    /// Fixed shoe mass (solve for the preload), kg.
+    #[arg(long)]
+    pub mass_kg: Option<f64>,
+    /// Fixed preload (solve for the shoe mass), N.
+    #[arg(long)]
+    pub preload_n: Option<f64>,
+    /// Configuration [default: the scene's].
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Search range of the unknown [default: 22.5 675 N or 0.01 0.15 kg, the source's grid].
+    #[arg(long, num_args = 2, value_names = ["LOW", "HIGH"])]
+    pub range: Option<Vec<f64>>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Scene overrides.
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// `clutchsim bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Sections to run (sim, record); all when none is given.
+    /// Sections to run (sim, sweep, record); all when none is given.
     pub only: Vec<String>,
     /// Repeats of the slow sections (the fast ones repeat 20× more); the median is reported.
     #[arg(long, default_value_t = 5)]
@@ -135,6 +222,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Clutch(args) => clutch_cmd::run(&args),
         Command::Run(args) => run_cmd::run(&args),
         Command::Bench(args) => bench_cmd::run(&args),
+        Command::Sweep(args) => sweep_cmd::run_sweep(&args),
+        Command::Merge(args) => sweep_cmd::run_merge(&args),
+        Command::Design(args) => sweep_cmd::run_design(&args),
     }
 }
 

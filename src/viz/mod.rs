@@ -6,6 +6,7 @@ pub mod geometry;
 pub mod logger;
 pub mod output;
 pub mod paths;
+pub mod sweep_rec;
 
 use crate::scene::Scenario;
 use crate::sim::{EventKind, RunSummary};

@@ -3,6 +3,7 @@
 mod cli;
 mod properties;
 mod recording;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,0 +1,571 @@
+//! Design-space sweeps: contact and full-engagement speed over spring preload × shoe mass
+//! (× geometry scale) for configurations A and B, on all cores, and the inverse question: which
+//! preload (or mass) engages at a target speed.
+//!
+//! Each design point runs the scene's drive headless with the simulator stopping at the first
+//! lock-up. Points are expanded in a canonical order (configuration, then preload, mass and scale
+//! ascending), so the output does not depend on the thread count or on how the work was sharded.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+use crate::physics::Configuration;
+use crate::scene::Scenario;
+use crate::sim::{self, NullSink, SimError};
+use crate::units::rad_s_to_rpm;
+
+/// The CSV header, in the documented column order.
+pub const CSV_HEADER: &str = "config,spring_preload_n,shoe_mass_kg,geo_scale,contact_speed_rad_s,contact_speed_rpm,engaged,full_engagement_rpm,lockup_time_s";
+
+/// One design to simulate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignPoint {
+    /// Where the clutch sits.
+    pub config: Configuration,
+    /// Nominal spring preload F_pre at geometry scale 1, N.
+    pub preload: f64,
+    /// Shoe mass, kg.
+    pub mass: f64,
+    /// Geometry scale.
+    pub scale: f64,
+}
+
+/// What a design does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepRow {
+    /// The design.
+    pub point: DesignPoint,
+    /// Contact speed ω_e, rad/s.
+    pub contact_speed: f64,
+    /// First lock-up within the operating range: (time in s, input speed in rad/s).
+    pub full_engagement: Option<(f64, f64)>,
+}
+
+impl SweepRow {
+    /// The row as CSV (no newline), in [`CSV_HEADER`] order; shortest round-trip numbers.
+    pub fn csv(&self) -> String {
+        let p = &self.point;
+        let (engaged, rpm, t) = match self.full_engagement {
+            Some((t, w)) => ("true", rad_s_to_rpm(w).to_string(), t.to_string()),
+            None => ("false", String::new(), String::new()),
+        };
+        format!(
+            "{},{},{},{},{},{},{engaged},{rpm},{t}",
+            p.config,
+            p.preload,
+            p.mass,
+            p.scale,
+            self.contact_speed,
+            rad_s_to_rpm(self.contact_speed)
+        )
+    }
+}
+
+/// Why a sweep failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A design point is not a valid clutch.
+    #[error("design F_pre = {preload} N, m = {mass} kg, geo_scale = {scale}: {source}")]
+    Design {
+        /// Preload, N.
+        preload: f64,
+        /// Mass, kg.
+        mass: f64,
+        /// Scale.
+        scale: f64,
+        /// Why.
+        source: crate::physics::ClutchError,
+    },
+    /// A simulation failed.
+    #[error("design F_pre = {preload} N, m = {mass} kg, configuration {config}: {source}")]
+    Simulation {
+        /// Preload, N.
+        preload: f64,
+        /// Mass, kg.
+        mass: f64,
+        /// Configuration.
+        config: Configuration,
+        /// Why.
+        source: SimError,
+    },
+    /// Stopped by the user.
+    #[error("interrupted")]
+    Interrupted,
+}
+
+/// Expands the grid in canonical order: configurations as given (A before B), each axis sorted
+/// ascending with duplicates removed.
+pub fn grid(
+    configs: &[Configuration],
+    preloads: &[f64],
+    masses: &[f64],
+    scales: &[f64],
+) -> Vec<DesignPoint> {
+    let sorted = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let mut configs = configs.to_vec();
+    configs.sort_by_key(|c| c.name());
+    configs.dedup();
+    let (preloads, masses, scales) = (sorted(preloads), sorted(masses), sorted(scales));
+    let mut out = Vec::with_capacity(configs.len() * preloads.len() * masses.len() * scales.len());
+    for &config in &configs {
+        for &preload in &preloads {
+            for &mass in &masses {
+                for &scale in &scales {
+                    out.push(DesignPoint {
+                        config,
+                        preload,
+                        mass,
+                        scale,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The points of shard `k` of `n` (1-based): every n-th point starting at k − 1, which spreads
+/// cheap and expensive designs evenly.
+pub fn shard(points: &[DesignPoint], k: usize, n: usize) -> Vec<DesignPoint> {
+    points.iter().skip(k - 1).step_by(n).copied().collect()
+}
+
+/// Simulates one design.
+pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, SweepError> {
+    let sys = scene
+        .with_design(point.preload, point.mass, point.scale, point.config)
+        .map_err(|source| SweepError::Design {
+            preload: point.preload,
+            mass: point.mass,
+            scale: point.scale,
+            source,
+        })?;
+    let mut opts = scene.sim;
+    opts.stop_at_full_engagement = true;
+    let summary =
+        sim::simulate(&sys, &opts, &mut NullSink).map_err(|source| SweepError::Simulation {
+            preload: point.preload,
+            mass: point.mass,
+            config: point.config,
+            source,
+        })?;
+    Ok(SweepRow {
+        point: *point,
+        contact_speed: sys.clutch.contact_speed(),
+        full_engagement: summary.full_engagement,
+    })
+}
+
+/// Simulates all points on `threads` threads (0: all cores), in order. `progress` is called
+/// once per finished point (from worker threads); `cancel` stops the sweep early.
+pub fn run(
+    scene: &Scenario,
+    points: &[DesignPoint],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+    cancel: &AtomicBool,
+) -> Result<Vec<SweepRow>, SweepError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|_| SweepError::Interrupted)?;
+    pool.install(|| {
+        points
+            .par_iter()
+            .map(|p| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(SweepError::Interrupted);
+                }
+                let row = evaluate(scene, p);
+                progress();
+                row
+            })
+            .collect()
+    })
+}
+
+/// The CSV text of a sweep.
+pub fn to_csv(rows: &[SweepRow]) -> String {
+    let mut s = String::with_capacity(64 * (rows.len() + 1));
+    s += CSV_HEADER;
+    s.push('\n');
+    for r in rows {
+        s += &r.csv();
+        s.push('\n');
+    }
+    s
+}
+
+/// One parsed row of a sweep CSV, as text plus the key it sorts by.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvLine {
+    /// Canonical sort key: configuration, preload, mass, scale.
+    pub key: (String, f64, f64, f64),
+    /// Whether the design engaged.
+    pub engaged: bool,
+    /// Full-engagement input speed, rpm.
+    pub full_engagement_rpm: Option<f64>,
+    /// The line as written.
+    pub text: String,
+}
+
+/// Parses a sweep CSV (as written by [`to_csv`]); `name` names it in errors.
+pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, String> {
+    let mut lines = text.lines();
+    match lines.next() {
+        Some(h) if h.trim_end() == CSV_HEADER => {}
+        Some(h) => {
+            return Err(format!(
+                "{name}: line 1: expected the sweep header `{CSV_HEADER}`, found `{h}`"
+            ));
+        }
+        None => return Err(format!("{name}: empty file")),
+    }
+    let mut out = Vec::new();
+    for (i, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        let bad = |what: &str| format!("{name}: line {}: {what}", i + 2);
+        if f.len() != 9 {
+            return Err(bad(&format!("expected 9 columns, found {}", f.len())));
+        }
+        let num = |k: usize| {
+            f[k].parse::<f64>()
+                .map_err(|_| bad(&format!("column {} is not a number: {:?}", k + 1, f[k])))
+        };
+        let engaged = match f[6] {
+            "true" => true,
+            "false" => false,
+            other => {
+                return Err(bad(&format!(
+                    "engaged must be true or false, not {other:?}"
+                )));
+            }
+        };
+        out.push(CsvLine {
+            key: (f[0].to_string(), num(1)?, num(2)?, num(3)?),
+            engaged,
+            full_engagement_rpm: if engaged { Some(num(7)?) } else { None },
+            text: line.to_string(),
+        });
+    }
+    Ok(out)
+}
+
+/// Joins shard outputs into the file one process would have written: rows sorted into canonical
+/// order; a design present twice is an error.
+pub fn merge(parts: &[(String, String)]) -> Result<String, String> {
+    let mut all = Vec::new();
+    for (name, text) in parts {
+        all.extend(parse_csv(name, text)?);
+    }
+    all.sort_by(|a, b| {
+        a.key
+            .0
+            .cmp(&b.key.0)
+            .then(a.key.1.total_cmp(&b.key.1))
+            .then(a.key.2.total_cmp(&b.key.2))
+            .then(a.key.3.total_cmp(&b.key.3))
+    });
+    if let Some(w) = all.windows(2).find(|w| w[0].key == w[1].key) {
+        return Err(format!(
+            "design {:?} appears in more than one part",
+            w[0].key
+        ));
+    }
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for l in &all {
+        s += &l.text;
+        s.push('\n');
+    }
+    Ok(s)
+}
+
+/// What the inverse design solves for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Unknown {
+    /// The preload (N) at a fixed shoe mass (kg).
+    Preload {
+        /// Fixed shoe mass, kg.
+        mass: f64,
+    },
+    /// The shoe mass (kg) at a fixed preload (N).
+    Mass {
+        /// Fixed preload, N.
+        preload: f64,
+    },
+}
+
+/// The answer of [`design`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignResult {
+    /// The design found.
+    pub row: SweepRow,
+    /// Simulations spent.
+    pub evaluations: usize,
+}
+
+/// Why no design was found.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    /// No value in the search range gives the target.
+    #[error("{0}")]
+    Unreachable(String),
+    /// A simulation failed.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+}
+
+/// Finds the preload or mass at which the first lock-up happens at `target_rpm` input speed,
+/// by scanning `range` for a bracket and refining it with bisection on the simulator to
+/// 1e-7 of the range. Full-engagement speed rises with preload and falls with mass.
+pub fn design(
+    scene: &Scenario,
+    config: Configuration,
+    unknown: Unknown,
+    target_rpm: f64,
+    range: (f64, f64),
+) -> Result<DesignResult, DesignError> {
+    let mut evaluations = 0;
+    let mut eval = |x: f64| -> Result<SweepRow, SweepError> {
+        evaluations += 1;
+        let point = match unknown {
+            Unknown::Preload { mass } => DesignPoint {
+                config,
+                preload: x,
+                mass,
+                scale: 1.0,
+            },
+            Unknown::Mass { preload } => DesignPoint {
+                config,
+                preload,
+                mass: x,
+                scale: 1.0,
+            },
+        };
+        let point = DesignPoint {
+            scale: scene.system.clutch.params().geo_scale,
+            ..point
+        };
+        evaluate(scene, &point)
+    };
+    // f(x) = full-engagement rpm − target, +∞ where the design does not engage in range; it
+    // rises with preload and falls with mass, so orient it to rise with x.
+    let rising = matches!(unknown, Unknown::Preload { .. });
+    let f = |row: &SweepRow| match row.full_engagement {
+        Some((_, w)) => rad_s_to_rpm(w) - target_rpm,
+        None => f64::INFINITY,
+    };
+    let n = 24;
+    let xs: Vec<f64> = (0..=n)
+        .map(|i| range.0 + (range.1 - range.0) * i as f64 / n as f64)
+        .collect();
+    let mut prev: Option<(f64, f64, SweepRow)> = None;
+    let mut bracket = None;
+    let mut best: Option<(f64, SweepRow)> = None;
+    for &x in &xs {
+        let row = eval(x)?;
+        let v = f(&row);
+        let s = if rising { v } else { -v };
+        if v.is_finite() && best.as_ref().is_none_or(|(b, _)| v.abs() < b.abs()) {
+            best = Some((v, row));
+        }
+        if let Some((px, ps, prow)) = prev
+            && (ps <= 0.0 && s >= 0.0 || ps >= 0.0 && s <= 0.0)
+        {
+            bracket = Some((px, prow, x, row));
+            break;
+        }
+        prev = Some((x, s, row));
+    }
+    let what = match unknown {
+        Unknown::Preload { mass } => format!(
+            "no preload in {:.4}..{:.4} N engages at {target_rpm} rpm with m = {mass} kg",
+            range.0, range.1
+        ),
+        Unknown::Mass { preload } => format!(
+            "no shoe mass in {:.4}..{:.4} kg engages at {target_rpm} rpm with F_pre = {preload} N",
+            range.0, range.1
+        ),
+    };
+    let Some((mut lo, mut lo_row, mut hi, mut hi_row)) = bracket else {
+        let hint = match best {
+            Some((v, row)) => format!(
+                "; the closest is {:.1} rpm at F_pre = {} N, m = {} kg",
+                v + target_rpm,
+                row.point.preload,
+                row.point.mass
+            ),
+            None => "; none of them engages within the operating range".into(),
+        };
+        return Err(DesignError::Unreachable(what + &hint));
+    };
+    let sign_at = |row: &SweepRow| {
+        let v = f(row);
+        if rising { v } else { -v }
+    };
+    let tol = 1e-7 * (range.1 - range.0);
+    while hi - lo > tol {
+        let mid = 0.5 * (lo + hi);
+        let row = eval(mid)?;
+        if sign_at(&row) < 0.0 {
+            lo = mid;
+            lo_row = row;
+        } else {
+            hi = mid;
+            hi_row = row;
+        }
+    }
+    // Return the engaged side nearest the target.
+    let row = [lo_row, hi_row]
+        .into_iter()
+        .filter(|r| r.full_engagement.is_some())
+        .min_by(|a, b| f(a).abs().total_cmp(&f(b).abs()))
+        .ok_or_else(|| DesignError::Unreachable(what.clone()))?;
+    // A bracket between an engaging and a non-engaging design is the edge of the engagement
+    // region, not a root: there the lock-up speed jumps to "never" without passing the target.
+    if f(&row).abs() > 1e-4 * target_rpm {
+        let (_, w) = row.full_engagement.unwrap_or_default();
+        return Err(DesignError::Unreachable(format!(
+            "{what}; designs stop engaging near F_pre = {:.2} N, m = {:.4} kg, where the lock-up speed is {:.0} rpm",
+            row.point.preload,
+            row.point.mass,
+            rad_s_to_rpm(w)
+        )));
+    }
+    Ok(DesignResult { row, evaluations })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn scooter() -> Scenario {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/scooter_config_a.toml");
+        Scenario::load(&path, &[]).expect("valid")
+    }
+
+    #[test]
+    fn grid_is_canonical_and_shards_cover_it_once() {
+        let pts = grid(
+            &[Configuration::B, Configuration::A],
+            &[200.0, 100.0, 100.0],
+            &[0.1, 0.05],
+            &[1.0],
+        );
+        assert_eq!(pts.len(), 8);
+        assert_eq!(
+            pts[0],
+            DesignPoint {
+                config: Configuration::A,
+                preload: 100.0,
+                mass: 0.05,
+                scale: 1.0
+            }
+        );
+        assert_eq!(pts[7].config, Configuration::B);
+        let mut union: Vec<DesignPoint> = (1..=3).flat_map(|k| shard(&pts, k, 3)).collect();
+        assert_eq!(union.len(), pts.len());
+        union.sort_by(|a, b| a.preload.total_cmp(&b.preload));
+        for p in &pts {
+            assert!(union.contains(p));
+        }
+    }
+
+    #[test]
+    fn shards_merge_to_the_single_process_file_byte_for_byte() {
+        let scene = scooter();
+        let pts = grid(
+            &Configuration::ALL,
+            &[60.0, 135.0, 300.0],
+            &[0.05, 0.1],
+            &[0.975, 1.0],
+        );
+        let never = AtomicBool::new(false);
+        let whole = to_csv(&run(&scene, &pts, 2, &|| {}, &never).expect("runs"));
+        let parts: Vec<(String, String)> = (1..=3)
+            .map(|k| {
+                let rows = run(&scene, &shard(&pts, k, 3), 1, &|| {}, &never).expect("runs");
+                (format!("part{k}"), to_csv(&rows))
+            })
+            .collect();
+        assert_eq!(merge(&parts).expect("merges"), whole);
+        let one_thread = to_csv(&run(&scene, &pts, 1, &|| {}, &never).expect("runs"));
+        assert_eq!(one_thread, whole);
+        let dup = vec![parts[0].clone(), parts[0].clone()];
+        assert!(merge(&dup).is_err());
+    }
+
+    #[test]
+    fn contact_speed_column_is_the_clutch_model() {
+        let scene = scooter();
+        let p = DesignPoint {
+            config: Configuration::B,
+            preload: 135.0,
+            mass: 0.1,
+            scale: 1.0,
+        };
+        let row = evaluate(&scene, &p).expect("runs");
+        let sys = scene
+            .with_design(135.0, 0.1, 1.0, Configuration::B)
+            .expect("valid");
+        assert_eq!(row.contact_speed, sys.clutch.contact_speed());
+        let line = parse_csv("x", &to_csv(&[row])).expect("parses");
+        assert_eq!(
+            line[0].full_engagement_rpm,
+            row.full_engagement.map(|(_, w)| rad_s_to_rpm(w))
+        );
+    }
+
+    #[test]
+    fn design_round_trips_through_a_sweep() {
+        let scene = scooter();
+        let target = 5000.0;
+        let r = design(
+            &scene,
+            Configuration::A,
+            Unknown::Preload { mass: 0.1 },
+            target,
+            (22.5, 675.0),
+        )
+        .expect("reachable");
+        let check = evaluate(&scene, &r.row.point).expect("runs");
+        let rpm = rad_s_to_rpm(check.full_engagement.expect("engages").1);
+        assert!((rpm - target).abs() < 1e-3 * target, "{rpm}");
+        let m = design(
+            &scene,
+            Configuration::A,
+            Unknown::Mass { preload: 135.0 },
+            target,
+            (0.01, 0.15),
+        )
+        .expect("reachable");
+        let rpm = rad_s_to_rpm(
+            evaluate(&scene, &m.row.point)
+                .expect("runs")
+                .full_engagement
+                .expect("engages")
+                .1,
+        );
+        assert!((rpm - target).abs() < 1e-3 * target, "{rpm}");
+        let err = design(
+            &scene,
+            Configuration::A,
+            Unknown::Preload { mass: 0.1 },
+            20_000.0,
+            (22.5, 675.0),
+        )
+        .expect_err("too fast");
+        assert!(err.to_string().contains("no preload"), "{err}");
+    }
+}

@@ -1,0 +1,390 @@
+//! The recording of a sweep: for each configuration a 3D surface of full-engagement speed over
+//! (preload, mass), 2D maps of contact and full-engagement speed, engaged and failed designs
+//! marked, and the raw numbers as columns.
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use rerun::blueprint::{
+    Blueprint, Grid, Spatial2DView, Spatial3DView, TextDocumentView, TimeSeriesView,
+};
+use rerun::{
+    Color, Image, LineStrips3D, Mesh3D, Points2D, Points3D, RecordingStream, Scalars, TextDocument,
+    TimeColumn,
+};
+
+use super::output::{Output, Recording};
+use crate::physics::Configuration;
+use crate::sweep::SweepRow;
+use crate::units::rad_s_to_rpm;
+
+/// A perceptually ordered colour ramp (dark blue → teal → green → yellow → red), t in [0, 1].
+pub fn ramp(t: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 6] = [
+        [48.0, 18.0, 59.0],
+        [40.0, 120.0, 220.0],
+        [30.0, 200.0, 160.0],
+        [160.0, 230.0, 50.0],
+        [250.0, 170.0, 30.0],
+        [190.0, 30.0, 30.0],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * (STOPS.len() - 1) as f64;
+    let i = (t.floor() as usize).min(STOPS.len() - 2);
+    let f = t - i as f64;
+    std::array::from_fn(|k| (STOPS[i][k] + (STOPS[i + 1][k] - STOPS[i][k]) * f).round() as u8)
+}
+
+/// The (preload, mass) grid of one configuration at one geometry scale.
+struct Surface {
+    preloads: Vec<f64>,
+    masses: Vec<f64>,
+    /// Full-engagement rpm per (preload i, mass j), NaN where the design does not engage.
+    full: Vec<f64>,
+    contact: Vec<f64>,
+}
+
+fn unique(mut v: Vec<f64>) -> Vec<f64> {
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+fn surface(rows: &[SweepRow], config: Configuration, scale: f64) -> Option<Surface> {
+    let rows: Vec<&SweepRow> = rows
+        .iter()
+        .filter(|r| r.point.config == config && r.point.scale == scale)
+        .collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let preloads = unique(rows.iter().map(|r| r.point.preload).collect());
+    let masses = unique(rows.iter().map(|r| r.point.mass).collect());
+    let (np, nm) = (preloads.len(), masses.len());
+    let mut full = vec![f64::NAN; np * nm];
+    let mut contact = vec![f64::NAN; np * nm];
+    for r in rows {
+        let i = preloads.iter().position(|p| *p == r.point.preload)?;
+        let j = masses.iter().position(|m| *m == r.point.mass)?;
+        full[i * nm + j] = r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w));
+        contact[i * nm + j] = rad_s_to_rpm(r.contact_speed);
+    }
+    Some(Surface {
+        preloads,
+        masses,
+        full,
+        contact,
+    })
+}
+
+const SIDE: f64 = 100.0;
+const HEIGHT: f64 = 60.0;
+
+fn log_surface(
+    rec: &RecordingStream,
+    base: &str,
+    s: &Surface,
+    range: (f64, f64),
+) -> anyhow::Result<()> {
+    let (np, nm) = (s.preloads.len(), s.masses.len());
+    let x = |i: usize| {
+        if np > 1 {
+            SIDE * i as f64 / (np - 1) as f64
+        } else {
+            0.0
+        }
+    };
+    let y = |j: usize| {
+        if nm > 1 {
+            SIDE * j as f64 / (nm - 1) as f64
+        } else {
+            0.0
+        }
+    };
+    // Height spans the engaged speed range, so the surface's shape is visible; the floor (z = 0)
+    // is the lowest full-engagement speed and holds the designs that never engage.
+    let z = |rpm: f64| HEIGHT * (rpm - range.0) / (range.1 - range.0).max(1e-9);
+    let norm = |rpm: f64| (rpm - range.0) / (range.1 - range.0).max(1e-9);
+    let mut pos = Vec::new();
+    let mut colors = Vec::new();
+    for i in 0..np {
+        for j in 0..nm {
+            let v = s.full[i * nm + j];
+            pos.push([
+                x(i) as f32,
+                y(j) as f32,
+                if v.is_nan() { 0.0 } else { z(v) as f32 },
+            ]);
+            colors.push(if v.is_nan() {
+                Color::from_rgb(90, 90, 90)
+            } else {
+                Color::from(ramp(norm(v)))
+            });
+        }
+    }
+    let idx = |i: usize, j: usize| (i * nm + j) as u32;
+    let mut tri = Vec::new();
+    for i in 0..np.saturating_sub(1) {
+        for j in 0..nm.saturating_sub(1) {
+            let ok = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
+                .iter()
+                .all(|&(a, b)| !s.full[a * nm + b].is_nan());
+            if ok {
+                tri.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)]);
+                tri.push([idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]);
+            }
+        }
+    }
+    rec.log_static(
+        format!("{base}/surface").as_str(),
+        &Mesh3D::new(pos.clone())
+            .with_triangle_indices(tri)
+            .with_vertex_colors(colors),
+    )?;
+    let (eng, fail): (Vec<usize>, Vec<usize>) = (0..np * nm).partition(|&k| !s.full[k].is_nan());
+    rec.log_static(
+        format!("{base}/engaged").as_str(),
+        &Points3D::new(eng.iter().map(|&k| pos[k]))
+            .with_radii([0.5])
+            .with_colors([Color::from_rgb(10, 10, 10)]),
+    )?;
+    rec.log_static(
+        format!("{base}/not_engaged").as_str(),
+        &Points3D::new(fail.iter().map(|&k| pos[k]))
+            .with_radii([0.7])
+            .with_colors([Color::from_rgb(255, 255, 255)]),
+    )?;
+    // Axes with tick labels.
+    let axes = vec![
+        vec![[0.0f32, 0.0, 0.0], [SIDE as f32, 0.0, 0.0]],
+        vec![[0.0f32, 0.0, 0.0], [0.0, SIDE as f32, 0.0]],
+        vec![[0.0f32, 0.0, 0.0], [0.0, 0.0, HEIGHT as f32]],
+    ];
+    rec.log_static(
+        format!("{base}/axes").as_str(),
+        &LineStrips3D::new(axes)
+            .with_radii([0.3])
+            .with_colors([Color::from_rgb(200, 200, 200)]),
+    )?;
+    let mut tick_pos = Vec::new();
+    let mut tick_lab = Vec::new();
+    for &i in &[0, np / 2, np - 1] {
+        tick_pos.push([x(i) as f32, -8.0, 0.0]);
+        tick_lab.push(format!("{:.1} N", s.preloads[i]));
+    }
+    for &j in &[0, nm / 2, nm - 1] {
+        tick_pos.push([-10.0, y(j) as f32, 0.0]);
+        tick_lab.push(format!("{:.3} kg", s.masses[j]));
+    }
+    for k in 0..=4 {
+        let rpm = range.0 + (range.1 - range.0) * k as f64 / 4.0;
+        tick_pos.push([-6.0, -6.0, z(rpm) as f32]);
+        tick_lab.push(format!("{rpm:.0} rpm"));
+    }
+    tick_pos.push([SIDE as f32 / 2.0, -18.0, 0.0]);
+    tick_lab.push("spring preload F_pre".into());
+    tick_pos.push([-22.0, SIDE as f32 / 2.0, 0.0]);
+    tick_lab.push("shoe mass m".into());
+    rec.log_static(
+        format!("{base}/ticks").as_str(),
+        &Points3D::new(tick_pos)
+            .with_radii([0.2])
+            .with_labels(tick_lab)
+            .with_colors([Color::from_rgb(220, 220, 220)]),
+    )?;
+    Ok(())
+}
+
+/// An image of values over the grid: preload to the right, mass upward; NaN cells black.
+fn log_map(
+    rec: &RecordingStream,
+    path: &str,
+    s: &Surface,
+    values: &[f64],
+    range: (f64, f64),
+) -> anyhow::Result<()> {
+    let (np, nm) = (s.preloads.len(), s.masses.len());
+    let mut rgb = Vec::with_capacity(np * nm * 3);
+    for row in 0..nm {
+        let j = nm - 1 - row;
+        for i in 0..np {
+            let v = values[i * nm + j];
+            let c = if v.is_nan() {
+                [0, 0, 0]
+            } else {
+                ramp((v - range.0) / (range.1 - range.0).max(1e-9))
+            };
+            rgb.extend_from_slice(&c);
+        }
+    }
+    rec.log_static(
+        format!("{path}/image").as_str(),
+        &Image::from_rgb24(rgb, [np as u32, nm as u32]),
+    )?;
+    let (eng, fail): (Vec<usize>, Vec<usize>) = (0..np * nm).partition(|&k| !s.full[k].is_nan());
+    let center = |k: usize| [(k / nm) as f32 + 0.5, (nm - 1 - k % nm) as f32 + 0.5];
+    rec.log_static(
+        format!("{path}/engaged").as_str(),
+        &Points2D::new(eng.iter().map(|&k| center(k)))
+            .with_radii([0.12])
+            .with_colors([Color::from_rgb(10, 10, 10)]),
+    )?;
+    rec.log_static(
+        format!("{path}/not_engaged").as_str(),
+        &Points2D::new(fail.iter().map(|&k| center(k)))
+            .with_radii([0.18])
+            .with_colors([Color::from_rgb(255, 255, 255)]),
+    )?;
+    let mut pos = Vec::new();
+    let mut lab = Vec::new();
+    for &i in &[0, np / 2, np - 1] {
+        pos.push([i as f32 + 0.5, nm as f32 + 1.2]);
+        lab.push(format!("{:.1} N", s.preloads[i]));
+    }
+    for &j in &[0, nm / 2, nm - 1] {
+        pos.push([-2.5, (nm - 1 - j) as f32 + 0.5]);
+        lab.push(format!("{:.3} kg", s.masses[j]));
+    }
+    pos.push([np as f32 / 2.0, nm as f32 + 3.0]);
+    lab.push(format!(
+        "preload → ({:.0}…{:.0} rpm: blue…red; black: does not engage)",
+        range.0, range.1
+    ));
+    rec.log_static(
+        format!("{path}/axes").as_str(),
+        &Points2D::new(pos).with_radii([0.05]).with_labels(lab),
+    )?;
+    Ok(())
+}
+
+/// Writes the sweep recording to `path` (complete or absent).
+pub fn save(path: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
+    let recording = Recording::open(
+        "clutchsim",
+        &format!("sweep: {title}"),
+        &Output::Save(path.to_owned()),
+    )?
+    .context("a file output always opens a recording")?;
+    let result = log_all(&recording.rec, title, rows);
+    match result {
+        Ok(()) => recording.commit(),
+        Err(e) => {
+            recording.abort();
+            Err(e)
+        }
+    }
+}
+
+fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
+    let full: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r.full_engagement.map(|(_, w)| rad_s_to_rpm(w)))
+        .collect();
+    let lo = full.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = full.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let range = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+    let contact: Vec<f64> = rows.iter().map(|r| rad_s_to_rpm(r.contact_speed)).collect();
+    let crange = (
+        contact.iter().copied().fold(f64::INFINITY, f64::min),
+        contact.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let scales = unique(rows.iter().map(|r| r.point.scale).collect());
+    let scale = scales
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - 1.0).abs().total_cmp(&(b - 1.0).abs()))
+        .unwrap_or(1.0);
+    let mut views = Vec::new();
+    let mut maps = Vec::new();
+    for config in Configuration::ALL {
+        let Some(s) = surface(rows, config, scale) else {
+            continue;
+        };
+        let base = format!("sweep/{config}/surface3d");
+        rec.log_static(base.as_str(), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        log_surface(rec, &base, &s, range)?;
+        let fmap = format!("sweep/{config}/full_engagement_map");
+        log_map(rec, &fmap, &s, &s.full, range)?;
+        let cmap = format!("sweep/{config}/contact_speed_map");
+        log_map(rec, &cmap, &s, &s.contact, crange)?;
+        views.push(
+            Spatial3DView::new(format!(
+                "{config}: full-engagement speed (rpm) over preload × mass"
+            ))
+            .with_origin(base.as_str())
+            .into(),
+        );
+        maps.push(
+            Spatial2DView::new(format!("{config}: full-engagement speed map"))
+                .with_origin(fmap.as_str())
+                .into(),
+        );
+        maps.push(
+            Spatial2DView::new(format!("{config}: contact speed map"))
+                .with_origin(cmap.as_str())
+                .into(),
+        );
+        // The raw numbers, one row per design, as columns on a `design` sequence.
+        let cfg_rows: Vec<&SweepRow> = rows.iter().filter(|r| r.point.config == config).collect();
+        let design = TimeColumn::new_sequence("design", 0..cfg_rows.len() as i64);
+        let fe: Vec<f64> = cfg_rows
+            .iter()
+            .map(|r| r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w)))
+            .collect();
+        let ce: Vec<f64> = cfg_rows
+            .iter()
+            .map(|r| rad_s_to_rpm(r.contact_speed))
+            .collect();
+        rec.send_columns(
+            format!("sweep/{config}/series/full_engagement_rpm").as_str(),
+            [design.clone()],
+            Scalars::new(fe).columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            format!("sweep/{config}/series/contact_speed_rpm").as_str(),
+            [design],
+            Scalars::new(ce).columns_of_unit_batches()?,
+        )?;
+    }
+    let engaged = full.len();
+    rec.log_static(
+        "sweep/about",
+        &TextDocument::from_markdown(format!(
+            "# Sweep: {title}\n\n{} designs, {engaged} engage within the operating range. Surfaces and maps at geometry scale {scale}; \
+             colours span {:.0}…{:.0} rpm (full engagement) and {:.0}…{:.0} rpm (contact), blue to red, shared by A and B. \
+             Black dots: engaged designs; white: no lock-up before the end of the operating range (black cells in the maps). \
+             The 3D axes run over the swept preload (x) and shoe mass (y) ranges; height is rpm.\n",
+            rows.len(),
+            range.0,
+            range.1,
+            crange.0,
+            crange.1
+        )),
+    )?;
+    let mut cells = views;
+    cells.extend(maps);
+    cells.push(
+        TextDocumentView::new("About this sweep")
+            .with_origin("sweep/about")
+            .into(),
+    );
+    cells.push(
+        TimeSeriesView::new("Per design (rpm)")
+            .with_origin("sweep")
+            .with_contents(["sweep/*/series/**"])
+            .into(),
+    );
+    Blueprint::new(Grid::new(cells).with_grid_columns(4))
+        .with_auto_views(false)
+        .send(
+            rec,
+            rerun::blueprint::BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )?;
+    Ok(())
+}

@@ -1,0 +1,134 @@
+use super::{clutchsim, scene, text};
+
+const GRID: [&str; 6] = [
+    "--preload-n",
+    "60:300:80",
+    "--mass-kg",
+    "0.05,0.1",
+    "--geo-scale",
+    "0.975,1.0",
+];
+
+#[test]
+fn shards_merge_to_the_single_process_csv_byte_for_byte() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    let mut args = vec![
+        "sweep",
+        s.as_str(),
+        "--out",
+        "whole.csv",
+        "-q",
+        "--threads",
+        "2",
+    ];
+    args.extend(GRID);
+    assert!(clutchsim(dir.path(), &args).status.success());
+    for k in ["1/3", "2/3", "3/3"] {
+        let out = format!("part{}.csv", &k[..1]);
+        let mut a = vec![
+            "sweep",
+            s.as_str(),
+            "--out",
+            out.as_str(),
+            "-q",
+            "--threads",
+            "1",
+            "--shard",
+            k,
+        ];
+        a.extend(GRID);
+        let o = clutchsim(dir.path(), &a);
+        assert!(o.status.success(), "{:?}", text(&o));
+    }
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "merge",
+            "part3.csv",
+            "part1.csv",
+            "part2.csv",
+            "--out",
+            "merged.csv",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    let whole = std::fs::read(dir.path().join("whole.csv")).expect("whole");
+    assert_eq!(
+        std::fs::read(dir.path().join("merged.csv")).expect("merged"),
+        whole
+    );
+    let csv = String::from_utf8(whole).expect("utf8");
+    assert!(csv.starts_with(
+        "config,spring_preload_n,shoe_mass_kg,geo_scale,contact_speed_rad_s,contact_speed_rpm,engaged,full_engagement_rpm,lockup_time_s\n"
+    ));
+    assert_eq!(csv.lines().count(), 1 + 2 * 4 * 2 * 2);
+}
+
+#[test]
+fn bad_sweep_input_exits_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    for (flag, value, needle) in [
+        ("--preload-n", "100:10:5", "--preload-n"),
+        ("--mass-kg", "-0.1", "--mass-kg"),
+        ("--shard", "4/3", "--shard"),
+        ("--configs", "A,C", "--configs"),
+    ] {
+        let mut args = vec![
+            "sweep",
+            s.as_str(),
+            "--out",
+            "x.csv",
+            "--preload-n",
+            "100",
+            "--mass-kg",
+            "0.1",
+        ];
+        args.extend([flag, value]);
+        let o = clutchsim(dir.path(), &args);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {:?}", text(&o));
+        assert!(text(&o).1.contains(needle), "{:?}", text(&o));
+        assert!(!dir.path().join("x.csv").exists());
+    }
+    std::fs::write(dir.path().join("junk.csv"), "a,b\n1,2\n").expect("write");
+    let o = clutchsim(dir.path(), &["merge", "junk.csv", "--out", "m.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("junk.csv: line 1"), "{:?}", text(&o));
+}
+
+#[test]
+fn design_finds_the_preload_for_a_target_speed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_b.toml");
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "design",
+            s.as_str(),
+            "--target-rpm",
+            "5500",
+            "--mass-kg",
+            "0.1",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert_eq!(v["config"], "B");
+    let rpm = v["full_engagement_rpm"].as_f64().expect("rpm");
+    assert!((rpm - 5500.0).abs() < 5.5, "{rpm}");
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "design",
+            s.as_str(),
+            "--target-rpm",
+            "20000",
+            "--mass-kg",
+            "0.1",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("no preload"), "{:?}", text(&o));
+}
