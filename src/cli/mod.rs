@@ -274,10 +274,25 @@ pub fn parse_values(text: &str, what: &str) -> Result<Vec<f64>, UsageError> {
             if n > 10_000_000 {
                 return Err(bad("more than 10 million points"));
             }
+            // Round to the decimals written in start and step, so 0.01 + 18·0.005 is 0.1 and
+            // not 0.09999999999999999.
+            let decimals = |s: &str| {
+                let s = s.trim();
+                if s.contains(['e', 'E']) {
+                    None
+                } else {
+                    Some(s.split_once('.').map_or(0, |(_, d)| d.len()))
+                }
+            };
+            let places = decimals(start).zip(decimals(step)).map(|(x, y)| x.max(y));
             Ok((0..=n)
                 .map(|i| {
                     let v = a + i as f64 * h;
-                    if (v - b).abs() < 1e-9 * h { b } else { v }
+                    let v = if (v - b).abs() < 1e-9 * h { b } else { v };
+                    match places {
+                        Some(p) => format!("{v:.p$}").parse().unwrap_or(v),
+                        None => v,
+                    }
                 })
                 .collect())
         }
@@ -312,6 +327,11 @@ mod tests {
         let m = parse_values("0.01:0.15:0.005", "mass").expect("valid");
         assert_eq!(m.len(), 29);
         assert_eq!(*m.last().expect("nonempty"), 0.15);
+        assert_eq!(m[18], 0.1);
+        assert_eq!(
+            parse_values("0:1e-3:2.5e-4", "x").expect("exponents").len(),
+            5
+        );
         assert_eq!(
             parse_values("1, 2,3", "x").expect("list"),
             vec![1.0, 2.0, 3.0]
