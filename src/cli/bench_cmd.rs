@@ -86,6 +86,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             per_thread[0] / per_thread[1]
         );
     }
+    if want("surrogate") {
+        bench_surrogate(&dir, args.repeat)?;
+    }
     if want("record") {
         let tmp = tempfile_dir()?;
         let scene = dir.join("paper_config_a.toml");
@@ -121,4 +124,115 @@ fn tempfile_dir() -> anyhow::Result<PathBuf> {
     let dir = std::env::temp_dir().join(format!("clutchsim-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     Ok(dir)
+}
+
+/// Random designs inside the source grid's bounds (not on the grid), from a fixed seed.
+pub fn random_designs(n: usize, seed: u64) -> Vec<[f64; 3]> {
+    let mut state = seed;
+    let mut next = move || {
+        // splitmix64
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| {
+            [
+                22.5 + 652.5 * next(),
+                0.01 + 0.14 * next(),
+                0.95 + 0.05 * next(),
+            ]
+        })
+        .collect()
+}
+
+fn bench_surrogate(dir: &Path, repeat: usize) -> anyhow::Result<()> {
+    use crate::physics::Configuration;
+    use crate::surrogate::Model;
+    let scene = Scenario::load(&dir.join("scooter_config_a.toml"), &[])?;
+    let designs = random_designs(2000, 2026);
+    for config in Configuration::ALL {
+        let Some(path) = super::surrogate_cmd::shipped_model(config) else {
+            println!("surrogate {config}: no shipped model in assets/");
+            continue;
+        };
+        let model = Model::load(&path)?;
+        let mut correct = 0;
+        for d in &designs {
+            let point = crate::sweep::DesignPoint {
+                config,
+                preload: d[0],
+                mass: d[1],
+                scale: d[2],
+            };
+            let row = crate::sweep::evaluate(&scene, &point)?;
+            if (model.predict(d[0], d[1], d[2]) >= 0.5) == row.full_engagement.is_some() {
+                correct += 1;
+            }
+        }
+        println!(
+            "surrogate {config}: accuracy {:.4} on {} random off-grid designs labelled by simulation ({})",
+            correct as f64 / designs.len() as f64,
+            designs.len(),
+            path.display()
+        );
+        let grid_secs = median_secs(repeat * 4, || {
+            let _ = crate::viz::heatmap::ProbabilityGrid::predict(
+                &model,
+                (22.5, 675.0),
+                (0.01, 0.15),
+                1.0,
+                200,
+            );
+        });
+        let one = median_secs(repeat * 4, || {
+            for d in &designs {
+                std::hint::black_box(model.predict(d[0], d[1], d[2]));
+            }
+        }) / designs.len() as f64;
+        let sim = median_secs(repeat * 4, || {
+            for d in designs.iter().take(200) {
+                let point = crate::sweep::DesignPoint {
+                    config,
+                    preload: d[0],
+                    mass: d[1],
+                    scale: d[2],
+                };
+                let _ = std::hint::black_box(crate::sweep::evaluate(&scene, &point));
+            }
+        }) / 200.0;
+        println!(
+            "surrogate {config}: 200×200 heatmap {:.1} ms; one design {:.2} µs predicted vs {:.1} µs simulated ({:.0}× faster)",
+            grid_secs * 1e3,
+            one * 1e6,
+            sim * 1e6,
+            sim / one
+        );
+    }
+    // Training the paper's network for 1000 epochs on the source grid.
+    let text = std::fs::read_to_string(dir.join("../assets/source_grid.csv"))?;
+    let lines = crate::sweep::parse_csv("source_grid.csv", &text).map_err(anyhow::Error::msg)?;
+    let samples: Vec<crate::surrogate::Sample> = lines
+        .iter()
+        .filter(|l| l.key.0 == "A")
+        .map(|l| crate::surrogate::Sample {
+            spring_preload_n: l.key.1,
+            shoe_mass_kg: l.key.2,
+            geo_scale: l.key.3,
+            engaged: l.engaged,
+        })
+        .collect();
+    let cfg = crate::surrogate::TrainConfig::default();
+    let wall = median_secs(1, || {
+        let _ = crate::surrogate::train(&samples, &cfg, &mut |_, _| {});
+    });
+    println!(
+        "surrogate training: {} epochs on {} designs (A) in {:.2} s",
+        cfg.epochs,
+        samples.len(),
+        wall
+    );
+    Ok(())
 }

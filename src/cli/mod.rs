@@ -4,6 +4,7 @@
 mod bench_cmd;
 mod clutch_cmd;
 mod run_cmd;
+mod surrogate_cmd;
 mod sweep_cmd;
 
 use std::path::PathBuf;
@@ -67,6 +68,96 @@ pub enum Command {
     Merge(MergeArgs),
     /// Find the preload (or shoe mass) that fully engages at a target input speed.
     Design(DesignArgs),
+    /// Train the engagement-prediction network on a sweep CSV.
+    Train(TrainArgs),
+    /// Predict whether designs engage, with a trained network.
+    Predict(PredictArgs),
+    /// Draw a network's engagement-probability heatmap into a recording.
+    Heatmap(HeatmapArgs),
+}
+
+/// `clutchsim train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Sweep CSV (from `clutchsim sweep`).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Configuration to learn [default: the only one in the data].
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Output model file (.safetensors; complete or absent).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Training epochs.
+    #[arg(long, default_value_t = 1000)]
+    pub epochs: usize,
+    /// Random seed (split, initialisation, shuffling).
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+    /// Hidden layer widths.
+    #[arg(long, default_value = "64,64,64,64")]
+    pub hidden: String,
+    /// Mini-batch size.
+    #[arg(long, default_value_t = 32)]
+    pub batch: usize,
+    /// Adam learning rate.
+    #[arg(long, default_value_t = 1e-3)]
+    pub learning_rate: f64,
+    /// Held-out fraction (stratified).
+    #[arg(long, default_value_t = 0.2)]
+    pub test_fraction: f64,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `clutchsim predict`.
+#[derive(Debug, Args)]
+pub struct PredictArgs {
+    /// Model file.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Nominal spring preload, N.
+    #[arg(long)]
+    pub preload_n: Option<f64>,
+    /// Shoe mass, kg.
+    #[arg(long)]
+    pub mass_kg: Option<f64>,
+    /// Geometry scale.
+    #[arg(long, default_value_t = 1.0)]
+    pub geo_scale: f64,
+    /// CSV of designs (columns spring_preload_n, shoe_mass_kg, optional geo_scale).
+    #[arg(long, conflicts_with_all = ["preload_n", "mass_kg"])]
+    pub points: Option<PathBuf>,
+    /// The configuration the model must be for.
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Use a model trained for another configuration than --config.
+    #[arg(long)]
+    pub allow_other_config: bool,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `clutchsim heatmap`.
+#[derive(Debug, Args)]
+pub struct HeatmapArgs {
+    /// Model file.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Sweep CSV whose designs to draw as dots (and whose full-engagement map to show).
+    #[arg(long)]
+    pub sweep: Option<PathBuf>,
+    /// Cells per axis.
+    #[arg(long, default_value_t = 200)]
+    pub resolution: usize,
+    /// Geometry scale of the map.
+    #[arg(long, default_value_t = 1.0)]
+    pub geo_scale: f64,
+    /// Output recording.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: PathBuf,
 }
 
 /// `clutchsim sweep`.
@@ -148,7 +239,7 @@ pub struct DesignArgs {
 /// `clutchsim bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Sections to run (sim, sweep, record); all when none is given.
+    /// Sections to run (sim, sweep, surrogate, record); all when none is given.
     pub only: Vec<String>,
     /// Repeats of the slow sections (the fast ones repeat 20× more); the median is reported.
     #[arg(long, default_value_t = 5)]
@@ -225,6 +316,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => sweep_cmd::run_sweep(&args),
         Command::Merge(args) => sweep_cmd::run_merge(&args),
         Command::Design(args) => sweep_cmd::run_design(&args),
+        Command::Train(args) => surrogate_cmd::train(&args),
+        Command::Predict(args) => surrogate_cmd::predict(&args),
+        Command::Heatmap(args) => surrogate_cmd::heatmap(&args),
     }
 }
 

@@ -179,16 +179,21 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
             Err(e) => return Err(e).context("simulation failed"),
         };
         let rec = logger.finish(&summary)?;
+        let heatmap = log_engagement_map(&rec, scenario)?;
         let selection = crate::viz::default_selection(&summary);
-        crate::viz::blueprint::run_blueprint(selection, false, scenario.record.swing_exaggeration)
-            .send(
-                &rec,
-                rerun::blueprint::BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            )
-            .context("sending the blueprint")?;
+        crate::viz::blueprint::run_blueprint(
+            selection,
+            heatmap,
+            scenario.record.swing_exaggeration,
+        )
+        .send(
+            &rec,
+            rerun::blueprint::BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )
+        .context("sending the blueprint")?;
         Ok(summary)
     })();
     match outcome {
@@ -205,4 +210,46 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
             Err(e)
         }
     }
+}
+
+/// The shipped network's engagement map for the scene's configuration, with the scene's design
+/// marked. Only for the scooter drive, the drive the shipped networks were trained on. Returns
+/// whether it was logged.
+fn log_engagement_map(rec: &rerun::RecordingStream, scenario: &Scenario) -> anyhow::Result<bool> {
+    use super::surrogate_cmd::{MASS_RANGE_KG, PRELOAD_RANGE_N, shipped_model, sweep_dots};
+    if !matches!(scenario.system.drive, crate::physics::Drive::Scooter(_)) {
+        return Ok(false);
+    }
+    let config = scenario.system.config;
+    let Some(path) = shipped_model(config) else {
+        return Ok(false);
+    };
+    let model = crate::surrogate::Model::load(&path)?;
+    model.ensure_configuration(config.name(), false)?;
+    let p = scenario.system.clutch.params();
+    let grid = crate::viz::heatmap::ProbabilityGrid::predict(
+        &model,
+        PRELOAD_RANGE_N,
+        MASS_RANGE_KG,
+        p.geo_scale,
+        200,
+    );
+    let dots = std::fs::read_to_string(path.with_file_name("source_grid.csv"))
+        .ok()
+        .and_then(|text| crate::sweep::parse_csv("source_grid.csv", &text).ok())
+        .map(|lines| sweep_dots(&model, &lines, config.name(), p.geo_scale))
+        .unwrap_or_default();
+    let prob = model.predict(p.spring_preload, p.shoe_mass, p.geo_scale);
+    let label = format!(
+        "this scene: F_pre = {} N, m = {} kg, p = {prob:.2}",
+        p.spring_preload, p.shoe_mass
+    );
+    crate::viz::heatmap::log_heatmap(
+        rec,
+        crate::viz::paths::HEATMAP,
+        &grid,
+        &dots,
+        Some((p.spring_preload, p.shoe_mass, label)),
+    )?;
+    Ok(true)
 }

@@ -3,6 +3,7 @@
 
 pub mod blueprint;
 pub mod geometry;
+pub mod heatmap;
 pub mod logger;
 pub mod output;
 pub mod paths;

@@ -3,6 +3,7 @@
 mod cli;
 mod properties;
 mod recording;
+mod surrogate;
 mod sweep;
 
 use std::path::{Path, PathBuf};

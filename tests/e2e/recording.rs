@@ -8,7 +8,7 @@ use super::{clutchsim, scene, text};
 
 /// Temporal rows per entity (every logged entity is listed) and timeline names of the recording store in an .rrd file, plus whether a
 /// blueprint came with it.
-fn read_back(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>, bool) {
+pub fn read_back(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>, bool) {
     let reader = std::io::BufReader::new(std::fs::File::open(path).expect("recording exists"));
     let mut rows = BTreeMap::new();
     let mut timelines = BTreeSet::new();

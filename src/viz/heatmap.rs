@@ -1,0 +1,346 @@
+//! The engagement-probability heatmap of a trained network over (preload, mass), with its
+//! decision boundary, labelled axes, a colour legend and the simulated designs as dots.
+
+use rerun::{Color, Image, LineStrips2D, Points2D, RecordingStream, Transform3D};
+
+use crate::surrogate::Model;
+
+/// A probability grid: `res_p` preloads × `res_m` masses, row-major by mass (lowest first).
+#[derive(Debug, Clone)]
+pub struct ProbabilityGrid {
+    /// Preload range, N.
+    pub preload: (f64, f64),
+    /// Mass range, kg.
+    pub mass: (f64, f64),
+    /// Geometry scale of the grid.
+    pub geo_scale: f64,
+    /// Cells along preload.
+    pub res_p: usize,
+    /// Cells along mass.
+    pub res_m: usize,
+    /// Probabilities, `p[j * res_p + i]` at preload cell i and mass cell j.
+    pub p: Vec<f64>,
+}
+
+impl ProbabilityGrid {
+    /// Cell-centre preload of column i, N.
+    pub fn preload_at(&self, i: usize) -> f64 {
+        self.preload.0 + (self.preload.1 - self.preload.0) * (i as f64 + 0.5) / self.res_p as f64
+    }
+
+    /// Cell-centre mass of row j, kg.
+    pub fn mass_at(&self, j: usize) -> f64 {
+        self.mass.0 + (self.mass.1 - self.mass.0) * (j as f64 + 0.5) / self.res_m as f64
+    }
+
+    /// Predicts the whole grid in one batch.
+    pub fn predict(
+        model: &Model,
+        preload: (f64, f64),
+        mass: (f64, f64),
+        geo_scale: f64,
+        res: usize,
+    ) -> Self {
+        let mut g = ProbabilityGrid {
+            preload,
+            mass,
+            geo_scale,
+            res_p: res,
+            res_m: res,
+            p: Vec::new(),
+        };
+        let designs: Vec<[f64; 3]> = (0..res)
+            .flat_map(|j| (0..res).map(move |i| (i, j)))
+            .map(|(i, j)| [g.preload_at(i), g.mass_at(j), geo_scale])
+            .collect();
+        g.p = model.predict_many(&designs);
+        g
+    }
+
+    /// Image x (right) and y (down) of a design, in cells.
+    pub fn to_image(&self, preload: f64, mass: f64) -> [f32; 2] {
+        let x = (preload - self.preload.0) / (self.preload.1 - self.preload.0) * self.res_p as f64;
+        let y = (1.0 - (mass - self.mass.0) / (self.mass.1 - self.mass.0)) * self.res_m as f64;
+        [x as f32, y as f32]
+    }
+
+    /// Segments of the p = 0.5 contour (marching squares on cell centres), image coordinates.
+    pub fn boundary(&self) -> Vec<[[f32; 2]; 2]> {
+        let (w, h) = (self.res_p, self.res_m);
+        let v = |i: usize, j: usize| self.p[j * w + i] - 0.5;
+        let pt = |i: f64, j: f64| [(i + 0.5) as f32, (h as f64 - j - 0.5) as f32];
+        let mut segs = Vec::new();
+        for j in 0..h.saturating_sub(1) {
+            for i in 0..w.saturating_sub(1) {
+                let c = [v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)];
+                let corners = [
+                    (i as f64, j as f64),
+                    ((i + 1) as f64, j as f64),
+                    ((i + 1) as f64, (j + 1) as f64),
+                    (i as f64, (j + 1) as f64),
+                ];
+                let mut cross = Vec::new();
+                for e in 0..4 {
+                    let (a, b) = (c[e], c[(e + 1) % 4]);
+                    if (a < 0.0) != (b < 0.0) {
+                        let t = a / (a - b);
+                        let (pa, pb) = (corners[e], corners[(e + 1) % 4]);
+                        cross.push(pt(pa.0 + (pb.0 - pa.0) * t, pa.1 + (pb.1 - pa.1) * t));
+                    }
+                }
+                if cross.len() >= 2 {
+                    segs.push([cross[0], cross[1]]);
+                }
+                if cross.len() == 4 {
+                    segs.push([cross[2], cross[3]]);
+                }
+            }
+        }
+        segs
+    }
+}
+
+/// Probability colours: white (0) through light blue to dark blue (1), the paper's shading of
+/// the predicted engagement region.
+pub fn probability_color(p: f64) -> [u8; 3] {
+    let p = p.clamp(0.0, 1.0);
+    let lerp = |a: f64, b: f64, t: f64| (a + (b - a) * t).round() as u8;
+    if p < 0.5 {
+        let t = p / 0.5;
+        [
+            lerp(245.0, 150.0, t),
+            lerp(245.0, 190.0, t),
+            lerp(245.0, 230.0, t),
+        ]
+    } else {
+        let t = (p - 0.5) / 0.5;
+        [
+            lerp(150.0, 20.0, t),
+            lerp(190.0, 60.0, t),
+            lerp(230.0, 140.0, t),
+        ]
+    }
+}
+
+/// A simulated design to show on the map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dot {
+    /// Preload, N.
+    pub preload: f64,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Whether simulation says it engages.
+    pub engaged: bool,
+    /// The network's probability for it.
+    pub probability: f64,
+}
+
+/// Logs the heatmap under `base`: image, boundary, axes, legend, dots and an optional marked
+/// design (the scene's own).
+pub fn log_heatmap(
+    rec: &RecordingStream,
+    base: &str,
+    grid: &ProbabilityGrid,
+    dots: &[Dot],
+    marked: Option<(f64, f64, String)>,
+) -> anyhow::Result<()> {
+    let (w, h) = (grid.res_p, grid.res_m);
+    let mut rgb = Vec::with_capacity(w * h * 3);
+    for row in 0..h {
+        let j = h - 1 - row;
+        for i in 0..w {
+            rgb.extend_from_slice(&probability_color(grid.p[j * w + i]));
+        }
+    }
+    rec.log_static(
+        format!("{base}/probability").as_str(),
+        &Image::from_rgb24(rgb, [w as u32, h as u32]),
+    )?;
+    let segs: Vec<Vec<[f32; 2]>> = grid.boundary().into_iter().map(|s| s.to_vec()).collect();
+    rec.log_static(
+        format!("{base}/decision_boundary").as_str(),
+        &LineStrips2D::new(segs)
+            .with_colors([Color::from_rgb(230, 60, 30)])
+            .with_radii([0.35 * w as f32 / 200.0]),
+    )?;
+    // Axes: ticks as line strips, values and names as labels.
+    let (wf, hf) = (w as f32, h as f32);
+    let tick = 0.02 * wf;
+    let mut lines = vec![vec![[0.0, hf], [wf, hf]], vec![[0.0, 0.0], [0.0, hf]]];
+    let mut pos = Vec::new();
+    let mut labels = Vec::new();
+    for k in 0..=4 {
+        let f = k as f64 / 4.0;
+        let pre = grid.preload.0 + (grid.preload.1 - grid.preload.0) * f;
+        let x = (f * w as f64) as f32;
+        lines.push(vec![[x, hf], [x, hf + tick]]);
+        pos.push([x, hf + 3.0 * tick]);
+        labels.push(format!("{pre:.0} N"));
+        let m = grid.mass.0 + (grid.mass.1 - grid.mass.0) * f;
+        let y = ((1.0 - f) * h as f64) as f32;
+        lines.push(vec![[0.0, y], [-tick, y]]);
+        pos.push([-5.0 * tick, y]);
+        labels.push(format!("{m:.3} kg"));
+    }
+    pos.push([wf / 2.0, hf + 7.0 * tick]);
+    labels.push(format!(
+        "spring preload F_pre (nominal, N) at geometry scale {}",
+        grid.geo_scale
+    ));
+    pos.push([-5.0 * tick, -3.0 * tick]);
+    labels.push("shoe mass m (kg)".into());
+    rec.log_static(
+        format!("{base}/axes").as_str(),
+        &LineStrips2D::new(lines)
+            .with_colors([Color::from_rgb(200, 200, 200)])
+            .with_radii([0.15 * wf / 200.0]),
+    )?;
+    rec.log_static(
+        format!("{base}/axes/labels").as_str(),
+        &Points2D::new(pos)
+            .with_radii([0.01])
+            .with_labels(labels)
+            .with_colors([Color::from_rgb(220, 220, 220)]),
+    )?;
+    // Colour legend: a horizontal bar under the axis title, 0 at the left, 1 at the right.
+    let bar_w = 64usize;
+    let bar_rows = 8usize;
+    let mut bar = Vec::with_capacity(bar_w * 3 * bar_rows);
+    for _ in 0..bar_rows {
+        for col in 0..bar_w {
+            bar.extend_from_slice(&probability_color(col as f64 / (bar_w - 1) as f64));
+        }
+    }
+    let legend = format!("{base}/legend");
+    let scale = 0.5 * wf / bar_w as f32;
+    let (lx, ly) = (0.25 * wf, hf + 12.0 * tick);
+    rec.log_static(
+        legend.as_str(),
+        &Transform3D::from_translation([lx, ly, 0.0]).with_scale(scale),
+    )?;
+    rec.log_static(
+        format!("{legend}/bar").as_str(),
+        &Image::from_rgb24(bar, [bar_w as u32, bar_rows as u32]),
+    )?;
+    let bw = bar_w as f32;
+    rec.log_static(
+        format!("{legend}/labels").as_str(),
+        &Points2D::new([
+            [0.0f32, bar_rows as f32 + 5.0],
+            [bw / 2.0, bar_rows as f32 + 5.0],
+            [bw, bar_rows as f32 + 5.0],
+            [bw / 2.0, -6.0],
+        ])
+        .with_radii([0.01])
+        .with_labels([
+            "p = 0",
+            "0.5 (red line)",
+            "p = 1",
+            "engagement probability (network)",
+        ]),
+    )?;
+    // Simulated designs: black engaged, white failed, red rings where the network is wrong.
+    let r = 0.6 * wf / 200.0;
+    let (eng, fail): (Vec<&Dot>, Vec<&Dot>) = dots.iter().partition(|d| d.engaged);
+    rec.log_static(
+        format!("{base}/simulated/engaged").as_str(),
+        &Points2D::new(eng.iter().map(|d| grid.to_image(d.preload, d.mass)))
+            .with_radii([r])
+            .with_colors([Color::from_rgb(0, 0, 0)]),
+    )?;
+    rec.log_static(
+        format!("{base}/simulated/not_engaged").as_str(),
+        &Points2D::new(fail.iter().map(|d| grid.to_image(d.preload, d.mass)))
+            .with_radii([r])
+            .with_colors([Color::from_rgb(255, 255, 255)]),
+    )?;
+    let wrong: Vec<&Dot> = dots
+        .iter()
+        .filter(|d| (d.probability >= 0.5) != d.engaged)
+        .collect();
+    rec.log_static(
+        format!("{base}/simulated/misclassified").as_str(),
+        &Points2D::new(wrong.iter().map(|d| grid.to_image(d.preload, d.mass)))
+            .with_radii([2.5 * r])
+            .with_colors([Color::from_unmultiplied_rgba(255, 0, 0, 160)])
+            .with_labels(wrong.iter().map(|d| format!("p = {:.2}", d.probability))),
+    )?;
+    if let Some((pre, m, label)) = marked {
+        rec.log_static(
+            format!("{base}/this_design").as_str(),
+            &Points2D::new([grid.to_image(pre, m)])
+                .with_radii([3.0 * r])
+                .with_colors([Color::from_rgb(255, 200, 0)])
+                .with_labels([label]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The simulated full-engagement speed over the sweep's (preload, mass) grid as an image,
+/// black where the design does not engage, with its range in the labels.
+pub fn log_speed_map(
+    rec: &RecordingStream,
+    base: &str,
+    lines: &[crate::sweep::CsvLine],
+    config: &str,
+    scale: f64,
+) -> anyhow::Result<()> {
+    let rows: Vec<&crate::sweep::CsvLine> = lines
+        .iter()
+        .filter(|l| l.key.0 == config && (l.key.3 - scale).abs() < 1e-12)
+        .collect();
+    let uniq = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let pre = uniq(rows.iter().map(|l| l.key.1).collect());
+    let mass = uniq(rows.iter().map(|l| l.key.2).collect());
+    if pre.is_empty() || mass.is_empty() {
+        return Ok(());
+    }
+    let speeds: Vec<f64> = rows.iter().filter_map(|l| l.full_engagement_rpm).collect();
+    let lo = speeds.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = speeds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (w, h) = (pre.len(), mass.len());
+    let mut rgb = vec![0u8; w * h * 3];
+    for l in &rows {
+        let (Some(i), Some(j)) = (
+            pre.iter().position(|p| *p == l.key.1),
+            mass.iter().position(|m| *m == l.key.2),
+        ) else {
+            continue;
+        };
+        let c = match l.full_engagement_rpm {
+            Some(v) => super::sweep_rec::ramp((v - lo) / (hi - lo).max(1e-9)),
+            None => [0, 0, 0],
+        };
+        let k = ((h - 1 - j) * w + i) * 3;
+        rgb[k..k + 3].copy_from_slice(&c);
+    }
+    rec.log_static(
+        format!("{base}/image").as_str(),
+        &Image::from_rgb24(rgb, [w as u32, h as u32]),
+    )?;
+    let (wf, hf) = (w as f32, h as f32);
+    rec.log_static(
+        format!("{base}/labels").as_str(),
+        &Points2D::new([
+            [0.0, hf + 1.5],
+            [wf, hf + 1.5],
+            [-3.0, hf],
+            [-3.0, 0.0],
+            [wf / 2.0, hf + 3.5],
+        ])
+        .with_radii([0.01])
+        .with_labels([
+            format!("{} N", pre[0]),
+            format!("{} N", pre[w - 1]),
+            format!("{} kg", mass[0]),
+            format!("{} kg", mass[h - 1]),
+            format!("full engagement {lo:.0} (blue) … {hi:.0} rpm (red); black: none"),
+        ]),
+    )?;
+    Ok(())
+}
