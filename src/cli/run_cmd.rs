@@ -185,6 +185,7 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
             selection,
             heatmap,
             scenario.record.swing_exaggeration,
+            scenario.record.carrier_frame,
         )
         .send(
             &rec,

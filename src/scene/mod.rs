@@ -55,6 +55,10 @@ pub struct RecordSettings {
     pub frames: FrameRate,
     /// Factor by which the shoes' swing is exaggerated in the 3D view (labelled there).
     pub swing_exaggeration: f64,
+    /// Whether the 3D clutch is drawn in the rotating shoe carrier's frame (the drum turns at
+    /// the slip angle; readable at any frame rate) or in the ground frame (both turn at their
+    /// shafts' angles; aliases at high speed).
+    pub carrier_frame: bool,
 }
 
 /// A validated scene: SI units, every invariant checked.
@@ -883,6 +887,17 @@ fn validate(
             |x| (1.0..=100.0).contains(&x),
             "1 to 100",
         )?,
+        carrier_frame: match r.view_frame.as_deref() {
+            None | Some("carrier") => true,
+            Some("ground") => false,
+            Some(other) => {
+                return Err(ck.error(
+                    rt,
+                    "view_frame",
+                    format!("{other:?}: allowed \"carrier\" or \"ground\""),
+                ));
+            }
+        },
     };
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem()

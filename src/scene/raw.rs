@@ -141,4 +141,5 @@ pub struct RawRecord {
     pub event_window_s: Option<f64>,
     pub event_rate_hz: Option<f64>,
     pub swing_exaggeration: Option<f64>,
+    pub view_frame: Option<String>,
 }

@@ -15,13 +15,19 @@ pub fn run_blueprint(
     selection: Option<(f64, f64)>,
     heatmap: bool,
     swing_exaggeration: f64,
+    carrier_frame: bool,
 ) -> Blueprint {
+    let frame = if carrier_frame {
+        "from the rotating shoe carrier"
+    } else {
+        "in the ground frame"
+    };
     let left = Vertical::new([
         Spatial3DView::new(format!(
-            "Clutch from the rotating shoe carrier (mm; shoe swing ×{swing_exaggeration:.0}, force arrows saturate)"
+            "Clutch {frame} (mm; shoe swing ×{swing_exaggeration:.0}, force arrows saturate)"
         ))
-            .with_origin(p::CLUTCH)
-            .into(),
+        .with_origin(p::CLUTCH)
+        .into(),
         Spatial2DView::new("Gearbox: active torque path")
             .with_origin(p::GEARBOX)
             .into(),

@@ -66,6 +66,8 @@ pub struct RecordingPlan {
     pub pressure_reference: f64,
     /// n1 and n2, for the schematic's labels.
     pub ratios: (f64, f64),
+    /// Draw the clutch in the carrier's frame (true) or the ground frame.
+    pub carrier_frame: bool,
 }
 
 /// One plotted series: entity, legend name, colour.
@@ -456,12 +458,24 @@ impl Logger {
         let d = &self.plan.drawing;
         let phi = f.shoe.swing_angle * self.plan.swing_exaggeration;
         let z_top = d.width / 2.0;
-        // The drum turns at the slip angle relative to the carrier.
+        // The drum turns at the slip angle relative to the carrier; in the ground frame the whole
+        // carrier assembly turns as well.
+        if !self.plan.carrier_frame {
+            rec.log(
+                p::CLUTCH,
+                &Transform3D::from_rotation(RotationAxisAngle::new(
+                    [0.0, 0.0, 1.0],
+                    Angle::from_radians(f.carrier_angle.rem_euclid(std::f64::consts::TAU) as f32),
+                )),
+            )?;
+        }
         rec.log(
             p::DRUM,
             &Transform3D::from_rotation(RotationAxisAngle::new(
                 [0.0, 0.0, 1.0],
-                Angle::from_radians((f.drum_angle - f.carrier_angle) as f32),
+                Angle::from_radians(
+                    (f.drum_angle - f.carrier_angle).rem_euclid(std::f64::consts::TAU) as f32,
+                ),
             )),
         )?;
         for i in 0..d.shoes {

@@ -39,6 +39,7 @@ pub fn plan_for(scenario: &Scenario) -> logger::RecordingPlan {
             )
             .max(1.0),
         ratios: (sys.gearbox.first_ratio, sys.gearbox.second_ratio),
+        carrier_frame: scenario.record.carrier_frame,
     }
 }
 

@@ -32,7 +32,7 @@ pub const FORCE_FRICTION: &str = "world/clutch/forces/drum_friction";
 pub const CLUTCH_LABEL: &str = "world/clutch/label";
 
 /// Root of the gearbox schematic (a 2D side view).
-pub const GEARBOX: &str = "gearbox";
+pub const GEARBOX: &str = "world/gearbox";
 
 /// Speeds, rpm.
 pub const PLOT_SPEED: &str = "plots/speed_rpm";

@@ -79,3 +79,44 @@ proptest! {
         prop_assert!(b + 1e-12 >= a);
     }
 }
+
+const KEYS: [&str; 12] = [
+    "clutch.shoe_mass_kg",
+    "clutch.lining_end_deg",
+    "clutch.drum_radius_mm",
+    "clutch.pin_radius_mm",
+    "clutch.spring_preload_n",
+    "clutch.lining_gap_mm",
+    "clutch.geo_scale",
+    "clutch.mu_static",
+    "clutch.linkage.rest_length_mm",
+    "gearbox.second_ratio",
+    "sim.duration_s",
+    "record.rate_hz",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Any text is either a scene or an error, never a panic.
+    #[test]
+    fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
+        let _ = clutchsim::scene::Scenario::parse(std::path::Path::new("fuzz.toml"), &text, &[]);
+    }
+
+    /// Any values of real keys give a valid scene or an error that names the key.
+    #[test]
+    fn wild_values_are_rejected_by_name(k in 0..KEYS.len(), v in prop_oneof![
+        Just(f64::NAN), Just(f64::INFINITY), Just(-1.0), Just(0.0), Just(1e9), -1e4f64..1e4
+    ]) {
+        let set = format!("{}={}", KEYS[k], if v.is_nan() { "nan".to_string() } else if v.is_infinite() { "inf".to_string() } else { v.to_string() });
+        match clutchsim::scene::Scenario::parse(std::path::Path::new("fuzz.toml"), "", std::slice::from_ref(&set)) {
+            Ok(s) => prop_assert!(s.system.clutch.contact_speed().is_finite()),
+            Err(e) => {
+                let msg = e.to_string();
+                let leaf = KEYS[k].rsplit('.').next().unwrap_or_default();
+                prop_assert!(msg.contains(leaf) || msg.contains("geometry") || msg.contains("self-locks") || msg.contains("spring"), "{msg}");
+            }
+        }
+    }
+}

@@ -90,7 +90,7 @@ fn paper_recording_has_the_documented_entities_timelines_and_rows() {
         "/states/one_way_clutch",
         "/docs/scene",
         "/docs/summary",
-        "/gearbox/clutch",
+        "/world/gearbox/clutch",
         "/world/clutch/drum",
     ] {
         assert!(
