@@ -113,3 +113,42 @@ fn a_failed_run_leaves_no_recording() {
         "only the scene is there"
     );
 }
+
+#[test]
+fn ctrl_c_leaves_no_recording_and_exits_130() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A slow recording: the scooter at 2 kHz frames takes seconds in a debug build.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_clutchsim"))
+        .args([
+            "run",
+            &scene("scooter_config_a.toml"),
+            "--save",
+            "x.rrd",
+            "--set",
+            "record.rate_hz=2000",
+            "-q",
+        ])
+        .current_dir(dir.path())
+        .spawn()
+        .expect("starts");
+    // Wait until the partial file exists, then interrupt.
+    let t0 = std::time::Instant::now();
+    while std::fs::read_dir(dir.path()).expect("dir").count() == 0 && t0.elapsed().as_secs() < 30 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let status = child.wait().expect("exits");
+    if status.success() {
+        // The run beat the signal; then the file must be complete.
+        assert!(dir.path().join("x.rrd").exists());
+        return;
+    }
+    assert_eq!(status.code(), Some(130));
+    let left: Vec<_> = std::fs::read_dir(dir.path()).expect("dir").collect();
+    assert!(left.is_empty(), "{left:?}");
+}
