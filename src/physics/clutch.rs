@@ -54,6 +54,13 @@ pub struct Corrections {
     pub rubber_block_released_in_contact: bool,
     /// Let the rubber block oppose the shoe's motion both ways, so a shoe that touched the drum
     /// leaves it only at sqrt((F_spr,c·arm − F_rbr·d)/(m·r_cm·c)), below the contact speed.
+    ///
+    /// The block is a Coulomb element that changes its force only as much as equilibrium needs:
+    /// while the linings press on the drum it still carries the force it had when the shoe
+    /// arrived (opposing the outward swing), so the pressing moment and torque are those of the
+    /// default model; below ω_e it unloads and reverses while the shoe rests on the drum with zero
+    /// pressure, until it reaches −F_rbr at the release speed. The switch thus moves the shoe's
+    /// contact state and its `shoe_release` event, not the torque.
     pub disengagement_hysteresis: bool,
 }
 
@@ -545,7 +552,17 @@ impl Clutch {
                 }
                 let ab = 2.0 * a * (PI / p.shoes as f64).sin();
                 let geo = LinkageGeometry::new(&link, ab)?;
-                let ext = geo.length(contact_rotation) - geo.length(0.0);
+                // The linkage must reproduce its own rest length at φ = 0; a triangle closed on
+                // the wrong side (another branch of asin) would not.
+                let l_rest = geo.length(0.0);
+                if (l_rest - link.rest_length).abs() > 1e-6 * link.rest_length {
+                    return Err(ClutchError::Geometry(format!(
+                        "the linkage gives a rest length of {:.4} mm, not rest_length_mm = {:.4} mm: check the four linkage lengths",
+                        l_rest * 1e3,
+                        link.rest_length * 1e3
+                    )));
+                }
+                let ext = geo.length(contact_rotation) - link.rest_length;
                 (Some(geo), ext)
             }
             SpringExtension::AtContact(ext) => {
@@ -768,21 +785,25 @@ impl Clutch {
         }
     }
 
-    /// Spring extension beyond the installed length when the shoes have swung by φ, m.
+    /// Spring extension beyond the installed length when the shoes have swung by φ, m:
+    /// L(φ) − L0.
     pub fn spring_extension(&self, phi: f64) -> f64 {
-        match &self.linkage {
-            Some(geo) => geo.length(phi) - geo.length(0.0),
-            None => self.extension_at_contact * phi / self.contact_rotation,
+        match (&self.linkage, self.params.spring_extension) {
+            (Some(geo), SpringExtension::Linkage(link)) => geo.length(phi) - link.rest_length,
+            (Some(geo), SpringExtension::AtContact(_)) => geo.length(phi) - geo.length(0.0),
+            (None, _) => self.extension_at_contact * phi / self.contact_rotation,
         }
     }
 
     /// Spring length when the shoes have swung by φ, m (the rest length plus the extension).
+    ///
+    /// With a linkage this is the formula L(φ) of physics.md §2 itself; without one, an assumed
+    /// 38 mm (scaled) rest length plus the extension.
     pub fn spring_length(&self, phi: f64) -> f64 {
-        let rest = match self.params.spring_extension {
-            SpringExtension::Linkage(link) => link.rest_length,
-            SpringExtension::AtContact(_) => 38e-3 * self.params.geo_scale,
-        };
-        rest + self.spring_extension(phi)
+        match &self.linkage {
+            Some(geo) => geo.length(phi),
+            None => 38e-3 * self.params.geo_scale + self.spring_extension(phi),
+        }
     }
 
     /// Swing angle of a free shoe in equilibrium at carrier speed ω, rad, clamped to [0, φ_c].

@@ -374,6 +374,13 @@ fn validate(
     let link = c.linkage.clone().unwrap_or_default();
     let dl = Linkage::paper();
     let lt = "clutch.linkage";
+    if c.spring_extension_at_contact_mm.is_some() && c.linkage.is_some() {
+        return Err(ck.error(
+            t,
+            "spring_extension_at_contact_mm",
+            "replaces the linkage: give it or a [clutch.linkage] table, not both".into(),
+        ));
+    }
     let spring_extension = match c.spring_extension_at_contact_mm {
         Some(ext) => SpringExtension::AtContact(mm_to_m(ck.num(
             t,

@@ -86,3 +86,17 @@ fn with_design_couples_rate_to_preload() {
     assert!((sys.clutch.spring_rate() - 30e3).abs() < 1e-9);
     assert_eq!(sys.config, Configuration::B);
 }
+
+#[test]
+fn explicit_spring_extension_replaces_the_linkage() {
+    let s = parse("[clutch]\nspring_extension_at_contact_mm = 0.543855\n").expect("valid");
+    // The same extension as the linkage gives: the same contact speed.
+    assert!((s.system.clutch.contact_speed() - 184.4177).abs() < 1e-3);
+    let e = parse(
+        "[clutch]\nspring_extension_at_contact_mm = 0.5\n[clutch.linkage]\nrest_length_mm = 38\n",
+    )
+    .expect_err("both given");
+    assert!(e.to_string().contains("not both"), "{e}");
+    let e = parse("[gearbox]\nfirst_ratio = 3\nsecond_ratio = 4\n").expect_err("n2 >= n1");
+    assert!(e.to_string().contains("gearbox.second_ratio"), "{e}");
+}

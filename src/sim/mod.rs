@@ -426,6 +426,19 @@ pub fn simulate(
     opts: &SimOptions,
     sink: &mut dyn FrameSink,
 ) -> Result<RunSummary, SimError> {
+    // First gear assumes the driven shaft turns slower than the input (Δω > 0 with the one-way
+    // clutch locked): second gear must be the faster one.
+    if sys
+        .gearbox
+        .second_ratio
+        .partial_cmp(&sys.gearbox.first_ratio)
+        != Some(std::cmp::Ordering::Less)
+    {
+        return Err(SimError::OutsideModel {
+            t: 0.0,
+            what: "the second-gear ratio n2 must be below the first-gear ratio n1",
+        });
+    }
     Sim::new(sys, opts, sink.wants_frames()).run(sink)
 }
 

@@ -291,7 +291,26 @@ fn hysteresis_releases_the_shoes_below_the_contact_speed() {
     let mut p = s.system.clutch.params().clone();
     p.corrections.disengagement_hysteresis = true;
     s.system.clutch = Clutch::new(p).expect("valid");
-    let r = run(&s);
+    let mut sink = VecSink::default();
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    // Between the release and contact speeds the shoes rest on the drum without pressure.
+    let (we, wr) = (
+        s.system.clutch.contact_speed(),
+        s.system.clutch.release_speed(),
+    );
+    let band: Vec<&Frame> = sink
+        .frames
+        .iter()
+        .filter(|f| f.t > 8.0 && f.input.speed < we * 0.999 && f.input.speed > wr * 1.001)
+        .collect();
+    assert!(!band.is_empty());
+    for f in band {
+        assert!(
+            f.shoe.on_drum && f.clutch_torque == 0.0 && f.shoe.peak_pressure == 0.0,
+            "t {}",
+            f.t
+        );
+    }
     let contact = r
         .events
         .iter()
