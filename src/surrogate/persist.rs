@@ -93,7 +93,7 @@ impl Model {
             (METADATA_KEY.to_owned(), json),
         ]);
         let bytes = safetensors::serialize(views, Some(info)).map_err(|e| encode(e.to_string()))?;
-        write_atomically(path, &bytes)
+        write_atomically(path, &canonical_header(bytes))
     }
 
     /// Reads and validates a model written by [`Model::save`]: format
@@ -286,6 +286,40 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SurrogateError> {
         return Err(write_error(source));
     }
     Ok(())
+}
+
+/// Rewrites the safetensors JSON header with its keys sorted, so that the same model gives the
+/// same bytes (safetensors takes the metadata as a `HashMap`, whose order is random). The header
+/// keeps its length, so every data offset stays valid; on anything unexpected the bytes are
+/// returned unchanged.
+fn canonical_header(mut bytes: Vec<u8>) -> Vec<u8> {
+    let Some(len) = bytes
+        .get(..8)
+        .and_then(|b| <[u8; 8]>::try_from(b).ok())
+        .map(u64::from_le_bytes)
+    else {
+        return bytes;
+    };
+    let Ok(len) = usize::try_from(len) else {
+        return bytes;
+    };
+    let Some(header) = bytes.get(8..8 + len) else {
+        return bytes;
+    };
+    // serde_json's map is ordered by key (no preserve_order feature here).
+    let Ok(value) = serde_json::from_slice::<serde_json::Value>(header) else {
+        return bytes;
+    };
+    let Ok(sorted) = serde_json::to_vec(&value) else {
+        return bytes;
+    };
+    if sorted.len() > len {
+        return bytes;
+    }
+    let mut padded = sorted;
+    padded.resize(len, b' ');
+    bytes[8..8 + len].copy_from_slice(&padded);
+    bytes
 }
 
 #[cfg(test)]

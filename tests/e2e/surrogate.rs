@@ -95,6 +95,26 @@ fn train_predict_and_heatmap_from_the_command_line() {
         ],
     );
     assert!(o.status.success(), "{:?}", text(&o));
+    // Same data and seed: the same file, byte for byte.
+    let args2 = [
+        "train",
+        "--data",
+        "g.csv",
+        "--config",
+        "A",
+        "--out",
+        "m2.safetensors",
+        "--epochs",
+        "150",
+        "--hidden",
+        "32,32",
+        "-q",
+    ];
+    assert!(clutchsim(dir.path(), &args2).status.success());
+    assert_eq!(
+        std::fs::read(dir.path().join("m.safetensors")).expect("model"),
+        std::fs::read(dir.path().join("m2.safetensors")).expect("model")
+    );
     let (out, _) = text(&o);
     for needle in [
         "accuracy",
