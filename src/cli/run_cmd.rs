@@ -181,20 +181,15 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
         let rec = logger.finish(&summary)?;
         let heatmap = log_engagement_map(&rec, scenario)?;
         let selection = crate::viz::default_selection(&summary);
-        crate::viz::blueprint::run_blueprint(
-            selection,
-            heatmap,
-            scenario.record.swing_exaggeration,
-            scenario.record.carrier_frame,
-        )
-        .send(
+        crate::viz::output::send_layout(
             &rec,
-            rerun::blueprint::BlueprintActivation {
-                make_active: true,
-                make_default: true,
-            },
-        )
-        .context("sending the blueprint")?;
+            crate::viz::blueprint::run_blueprint(
+                selection,
+                heatmap,
+                scenario.record.swing_exaggeration,
+                scenario.record.carrier_frame,
+            ),
+        )?;
         Ok(summary)
     })();
     match outcome {

@@ -9,7 +9,6 @@ use crate::physics::Configuration;
 use crate::surrogate::{self, Model, Sample, TrainConfig};
 use crate::sweep::{self, CsvLine};
 use crate::viz::heatmap::{self, Dot, ProbabilityGrid};
-use crate::viz::output::{Output, Recording};
 
 /// The source's design ranges: the default extent of heatmaps.
 pub const PRELOAD_RANGE_N: (f64, f64) = (22.5, 675.0);
@@ -281,14 +280,8 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|lines| sweep_dots(&model, lines, &config, args.geo_scale))
         .unwrap_or_default();
-    let recording = Recording::open(
-        "clutchsim",
-        &format!("engagement heatmap, configuration {config}"),
-        &Output::Save(args.save.clone()),
-    )?
-    .context("a file output always opens a recording")?;
-    let result = (|| -> anyhow::Result<()> {
-        let rec = &recording.rec;
+    let name = format!("engagement heatmap, configuration {config}");
+    crate::viz::output::save_recording(&args.save, &name, |rec| {
         heatmap::log_heatmap(rec, crate::viz::paths::HEATMAP, &grid, &dots, None)?;
         let mut views = vec![
             rerun::blueprint::Spatial2DView::new(format!(
@@ -307,24 +300,12 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
                 .into(),
             );
         }
-        rerun::blueprint::Blueprint::new(rerun::blueprint::Horizontal::new(views))
-            .with_auto_views(false)
-            .send(
-                rec,
-                rerun::blueprint::BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            )?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => recording.commit()?,
-        Err(e) => {
-            recording.abort();
-            return Err(e);
-        }
-    }
+        crate::viz::output::send_layout(
+            rec,
+            rerun::blueprint::Blueprint::new(rerun::blueprint::Horizontal::new(views))
+                .with_auto_views(false),
+        )
+    })?;
     let wrong = dots
         .iter()
         .filter(|d| (d.probability >= 0.5) != d.engaged)

@@ -102,6 +102,40 @@ impl Recording {
     }
 }
 
+/// Writes a recording file with `log` (complete or absent): opens `path` under its temporary
+/// name, runs `log`, and renames the file when `log` succeeds or deletes it when it fails.
+pub fn save_recording(
+    path: &Path,
+    name: &str,
+    log: impl FnOnce(&RecordingStream) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let recording = Recording::open("clutchsim", name, &Output::Save(path.to_owned()))?
+        .context("a file output always opens a recording")?;
+    match log(&recording.rec) {
+        Ok(()) => recording.commit(),
+        Err(e) => {
+            recording.abort();
+            Err(e)
+        }
+    }
+}
+
+/// Sends `blueprint` as the recording's active and default layout.
+pub fn send_layout(
+    rec: &RecordingStream,
+    blueprint: rerun::blueprint::Blueprint,
+) -> anyhow::Result<()> {
+    blueprint
+        .send(
+            rec,
+            rerun::blueprint::BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )
+        .context("sending the blueprint")
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so the
 /// file is complete or absent.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {

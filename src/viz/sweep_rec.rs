@@ -4,7 +4,6 @@
 
 use std::path::Path;
 
-use anyhow::Context as _;
 use rerun::blueprint::{
     Blueprint, Grid, Spatial2DView, Spatial3DView, TextDocumentView, TimeSeriesView,
 };
@@ -13,7 +12,7 @@ use rerun::{
     TimeColumn,
 };
 
-use super::output::{Output, Recording};
+use super::output::{save_recording, send_layout};
 use crate::physics::Configuration;
 use crate::sweep::SweepRow;
 use crate::units::rad_s_to_rpm;
@@ -262,20 +261,9 @@ fn log_map(
 
 /// Writes the sweep recording to `path` (complete or absent).
 pub fn save(path: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
-    let recording = Recording::open(
-        "clutchsim",
-        &format!("sweep: {title}"),
-        &Output::Save(path.to_owned()),
-    )?
-    .context("a file output always opens a recording")?;
-    let result = log_all(&recording.rec, title, rows);
-    match result {
-        Ok(()) => recording.commit(),
-        Err(e) => {
-            recording.abort();
-            Err(e)
-        }
-    }
+    save_recording(path, &format!("sweep: {title}"), |rec| {
+        log_all(rec, title, rows)
+    })
 }
 
 fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
@@ -372,19 +360,13 @@ fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Res
             .into(),
     );
     cells.push(
-        TimeSeriesView::new("Per design (rpm)")
-            .with_origin("sweep")
-            .with_contents(["sweep/*/series/**"])
+        TimeSeriesView::new("Per design, in CSV order (rpm)")
+            .with_origin("/sweep")
+            .with_contents(["+ /sweep/A/series/**", "+ /sweep/B/series/**"])
             .into(),
     );
-    Blueprint::new(Grid::new(cells).with_grid_columns(4))
-        .with_auto_views(false)
-        .send(
-            rec,
-            rerun::blueprint::BlueprintActivation {
-                make_active: true,
-                make_default: true,
-            },
-        )?;
-    Ok(())
+    send_layout(
+        rec,
+        Blueprint::new(Grid::new(cells).with_grid_columns(4)).with_auto_views(false),
+    )
 }
