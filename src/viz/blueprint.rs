@@ -83,7 +83,8 @@ pub fn run_blueprint(
     .with_row_shares([1.0, 1.6]);
     let mut time_panel = TimePanel::new()
         .with_state(PanelState::Expanded)
-        .with_timeline(p::TIMELINE_TIME);
+        .with_timeline(p::TIMELINE_TIME)
+        .with_play_state(rerun::blueprint::components::PlayState::Paused);
     if let Some((a, b)) = selection {
         time_panel = time_panel.with_time_selection(TimeInt::from_secs(a)..=TimeInt::from_secs(b));
     }

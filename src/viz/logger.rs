@@ -345,8 +345,8 @@ impl Logger {
             )?;
         }
         let labels: [([f32; 2], String); 7] = [
-            ([10.0, -24.0], "shaft 1 (input)".into()),
-            ([70.0, -24.0], format!("clutch: {}", clutch.label())),
+            ([8.0, 10.0], "shaft 1 (input)".into()),
+            ([70.0, -26.0], format!("clutch: {}", clutch.label())),
             ([112.0, -10.0], "shaft 2 (driven)".into()),
             ([21.0, 34.0], format!("1st gear n1 = {n1}")),
             (
