@@ -55,9 +55,6 @@ pub enum Command {
     /// complete: an error or Ctrl-C leaves nothing under FILE. Without an output flag the run is
     /// headless and only prints its summary.
     Run(RunArgs),
-    /// Measure the performance targets (build with --release): simulation speed, recording
-    /// wall time, and more as sections are named.
-    Bench(BenchArgs),
     /// Sweep spring preload × shoe mass (× geometry scale) for configurations A and B.
     ///
     /// Each design runs the scene's drive until its first lock-up. Rows come in a canonical
@@ -74,6 +71,9 @@ pub enum Command {
     Predict(PredictArgs),
     /// Draw a network's engagement-probability heatmap into a recording.
     Heatmap(HeatmapArgs),
+    /// Measure the performance targets (build with --release): simulation, sweep, network and
+    /// recording figures, as medians.
+    Bench(BenchArgs),
 }
 
 /// `clutchsim train`.

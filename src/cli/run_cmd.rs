@@ -99,6 +99,18 @@ fn output_of(args: &RunArgs) -> Output {
 }
 
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    if args.stdout
+        && args
+            .summary_json
+            .as_ref()
+            .is_some_and(|p| p.as_os_str() == "-")
+    {
+        return Err(super::UsageError(
+            "--stdout and --summary-json - both want standard output: write the summary to a file"
+                .into(),
+        )
+        .into());
+    }
     let scenario = args.set.load(&args.scene)?;
     let output = output_of(args);
     let summary = match Recording::open("clutchsim", &scenario.name, &output)? {

@@ -333,3 +333,19 @@ fn stop_at_full_engagement_ends_the_run_at_lock_up() {
     assert_eq!(kinds(&r), ["shoe_contact", "upshift_start", "lock_up"]);
     assert_eq!(r.end_time, r.full_engagement.expect("engages").0);
 }
+
+/// Solver statistics of the shipped scenes, pinned: a change here is numerical drift (or a
+/// deliberate change of the integrator or model, in which case update the numbers and say why).
+#[test]
+fn solver_statistics_are_pinned() {
+    let expected = [
+        ("paper_config_a.toml", 66, 7),
+        ("paper_config_b.toml", 59, 7),
+        ("scooter_config_a.toml", 187, 4),
+        ("scooter_config_b.toml", 197, 4),
+    ];
+    for (name, steps, events) in expected {
+        let r = run(&scene(name));
+        assert_eq!((r.steps, r.events.len()), (steps, events), "{name}");
+    }
+}
