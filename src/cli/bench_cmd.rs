@@ -42,7 +42,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             let wall = median_secs(args.repeat * 20, || {
                 summary = Some(sim::simulate(&s.system, &s.sim, &mut NullSink));
             });
-            let r = summary.expect("ran at least once")?;
+            let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
             println!(
                 "sim {name}: {:.1} µs per run (median of {}), {:.0} simulated s per wall s; {} steps, {} rejected, {} evaluations, {} events",
                 wall * 1e6,
