@@ -573,12 +573,20 @@ fn validate(
         corrections: c.corrections.unwrap_or_default(),
     };
     let clutch = Clutch::new(params).map_err(|e| match &e {
-        ClutchError::OutOfRange { name, .. } => {
+        ClutchError::OutOfRange {
+            name,
+            value,
+            allowed,
+        } => {
             let (table, key) = match name.split_once('.') {
                 Some((sub, k)) => (format!("clutch.{sub}"), k.to_string()),
                 None => ("clutch".to_string(), name.to_string()),
             };
-            ck.error(&table, &key, e.to_string())
+            ck.error(
+                &table,
+                &key,
+                format!("{value} is out of range: allowed {allowed}"),
+            )
         }
         _ => SceneError {
             file: path.to_owned(),

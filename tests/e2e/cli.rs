@@ -30,8 +30,7 @@ fn bad_scenes_exit_2_naming_file_key_line_and_range() {
             "[clutch]\nmu_static = 0.2\nlining_gap_mm = 7\n",
             vec![
                 "range.toml:3",
-                "clutch.lining_gap_mm",
-                "7",
+                "clutch.lining_gap_mm: 7 is out of range: allowed >= 0",
                 "smaller than body_clearance_mm",
             ],
         ),
