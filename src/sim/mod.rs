@@ -371,6 +371,10 @@ enum Mode {
     First,
     /// Slip direction ±1 of Δω = ω1 − ω2.
     Shift(f64),
+    /// The shift with the input shaft held at rest (speeds stay ≥ 0, as in the source): the
+    /// driven shaft overruns it, so the slip is negative, until the torque on shaft 1 turns
+    /// forward again or the driven shaft stops too.
+    Held,
     Second,
 }
 
@@ -394,9 +398,10 @@ enum Guard {
     Downshift,
     BreakAway,
     Stop,
+    Unhold,
 }
 
-const ALL_GUARDS: [Guard; 9] = [
+const ALL_GUARDS: [Guard; 10] = [
     Guard::Shoe,
     Guard::MotorUp,
     Guard::MotorDown,
@@ -406,6 +411,7 @@ const ALL_GUARDS: [Guard; 9] = [
     Guard::Downshift,
     Guard::BreakAway,
     Guard::Stop,
+    Guard::Unhold,
 ];
 
 /// Torques and accelerations in a context.
@@ -551,6 +557,10 @@ impl<'a> Sim<'a> {
                 d.tau_c = self.slip_torque(ctx, y, s);
                 (d.alpha1, d.alpha2) = g.shift(t_in, t_out, d.tau_c);
             }
+            Mode::Held => {
+                d.tau_c = self.slip_torque(ctx, y, -1.0);
+                (_, d.alpha2) = g.shift(t_in, t_out, d.tau_c);
+            }
             Mode::Second => {
                 let (alpha, _) = g.second_gear(t_in, t_out);
                 d.tau_c = tau_req;
@@ -584,6 +594,7 @@ impl<'a> Sim<'a> {
             Guard::LockUp | Guard::Downshift => matches!(ctx.mode, Mode::Shift(_)),
             Guard::BreakAway => ctx.mode == Mode::Second,
             Guard::Stop => ctx.mode != Mode::Rest,
+            Guard::Unhold => ctx.mode == Mode::Held,
         }
     }
 
@@ -627,8 +638,14 @@ impl<'a> Sim<'a> {
             }
             Guard::Stop => match ctx.mode {
                 Mode::Shift(_) => y[1].min(y[3]),
+                Mode::Held => y[3],
                 _ => y[1],
             },
+            // Held while the net torque on shaft 1, T_in − τ_c, would turn it backwards.
+            Guard::Unhold => {
+                let d = self.dynamics(ctx, y);
+                d.tau_c - d.t_in
+            }
         }
     }
 
@@ -909,12 +926,12 @@ impl<'a> Sim<'a> {
                 };
                 self.push_event(sink, EventKind::BreakAway, &before, detail)?;
             }
+            Guard::Unhold => self.ctx.mode = Mode::Shift(-1.0),
             Guard::Stop => match before.mode {
-                Mode::Shift(_) => {
-                    return Err(SimError::OutsideModel {
-                        t: self.t,
-                        what: "a shaft would turn backwards while the clutch slips",
-                    });
+                Mode::Shift(_) if self.y[3] > 0.0 => {
+                    // The input stops while the driven shaft still turns: hold it at rest.
+                    self.y[1] = 0.0;
+                    self.ctx.mode = Mode::Held;
                 }
                 _ => {
                     self.y[1] = 0.0;
@@ -949,6 +966,11 @@ impl<'a> Sim<'a> {
             Mode::Second => {
                 if self.guard(&ctx, Guard::BreakAway, &self.y) < 0.0 {
                     return self.transition(sink, Guard::BreakAway);
+                }
+            }
+            Mode::Held => {
+                if self.guard(&ctx, Guard::Unhold, &self.y) < 0.0 {
+                    return self.transition(sink, Guard::Unhold);
                 }
             }
             Mode::Shift(_) => {}
@@ -1062,6 +1084,7 @@ impl<'a> Sim<'a> {
         let slip = y[1] - y[3];
         let direction = match ctx.mode {
             Mode::Shift(s) => s,
+            Mode::Held => -1.0,
             Mode::First => 1.0,
             _ => sign(d.tau_req),
         };
@@ -1108,7 +1131,7 @@ impl<'a> Sim<'a> {
         let gear = match ctx.mode {
             Mode::Rest => Gear::Rest,
             Mode::First => Gear::First,
-            Mode::Shift(_) => Gear::Shift,
+            Mode::Shift(_) | Mode::Held => Gear::Shift,
             Mode::Second => Gear::Second,
         };
         let phase = match ctx.mode {

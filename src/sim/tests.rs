@@ -349,3 +349,36 @@ fn solver_statistics_are_pinned() {
         assert_eq!((r.steps, r.events.len()), (steps, events), "{name}");
     }
 }
+
+#[test]
+fn a_braked_input_stops_and_is_held_while_the_driven_shaft_coasts() {
+    // Strong regenerative braking on the input with no load: the input shaft decelerates to
+    // rest while the driven shaft overruns it. Speeds stay >= 0, as in the source: the input is
+    // held at zero instead of the run failing.
+    let mut s = scene("paper_config_a.toml");
+    if let Drive::Phases(p) = &mut s.system.drive {
+        p[1].input_torque = -150.0;
+        p[1].load_torque = 0.0;
+    }
+    let mut sink = VecSink::default();
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let held: Vec<&Frame> = sink
+        .frames
+        .iter()
+        .filter(|f| f.t > 8.0 && f.input.speed == 0.0)
+        .collect();
+    assert!(!held.is_empty());
+    for f in &held {
+        assert!(
+            f.driven.speed > 0.0 && f.input.acceleration == 0.0 && f.gear == Gear::Shift,
+            "t {}",
+            f.t
+        );
+    }
+    assert!(
+        sink.frames
+            .iter()
+            .all(|f| f.input.speed >= 0.0 && f.driven.speed >= 0.0)
+    );
+    assert!(r.energy.residual.abs() < 1e-5 * r.energy.input.abs());
+}
