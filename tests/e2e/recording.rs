@@ -152,3 +152,30 @@ fn ctrl_c_leaves_no_recording_and_exits_130() {
     let left: Vec<_> = std::fs::read_dir(dir.path()).expect("dir").collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+#[test]
+fn stdout_streams_a_decodable_recording() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &["run", &scene("paper_config_b.toml"), "--stdout", "-q"],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let path = dir.path().join("stdout.rrd");
+    std::fs::write(&path, &out.stdout).expect("write");
+    let (rows, timelines, _) = read_back(&path);
+    assert!(timelines.contains("event"));
+    assert!(rows.get("/plots/speed_rpm/input").copied().unwrap_or(0) > 1000);
+    // Both on standard output is refused.
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_b.toml"),
+            "--stdout",
+            "--summary-json",
+            "-",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+}
