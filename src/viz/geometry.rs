@@ -100,6 +100,12 @@ impl ClutchDrawing {
         }
     }
 
+    /// Size of the drawing's cosmetic details (shoe web, hub, pins, spring coils) relative to
+    /// the source's clutch (a = 46 mm), so a smaller or larger clutch keeps its proportions.
+    pub fn unit(&self) -> f64 {
+        self.pin_radius / 46.0
+    }
+
     /// Angle of pin i from the x axis.
     pub fn pin_angle(&self, i: usize) -> f64 {
         2.0 * PI * i as f64 / self.shoes as f64
@@ -121,15 +127,16 @@ impl ClutchDrawing {
     pub fn body_outline(&self) -> Vec<P2> {
         let (_, t2) = self.lining;
         let steps = 24;
-        let inner_start = self.pin_radius - 6.0;
-        let inner_end = self.body_outer - 7.0;
+        let u = self.unit();
+        let inner_start = self.pin_radius - 6.0 * u;
+        let inner_end = self.body_outer - 7.0 * u;
         let mut outer = Vec::new();
         let mut inner = Vec::new();
         for k in 0..=steps {
             let th = -0.12 + (t2 + 0.12) * k as f64 / steps as f64;
             let f = k as f64 / steps as f64;
             outer.push(polar(
-                self.body_outer.min(self.pin_radius + 8.0 + f * 200.0),
+                self.body_outer.min(self.pin_radius + (8.0 + f * 200.0) * u),
                 th,
             ));
             inner.push(polar(inner_start + (inner_end - inner_start) * f, th));

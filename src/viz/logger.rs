@@ -265,8 +265,8 @@ impl Logger {
                 .with_colors([Color::from_rgb(60, 60, 70)]),
         )?;
         // Hub with pins.
-        let hub_inner = geometry::circle(12.0, 48);
-        let hub_outer = geometry::circle(d.pin_radius - 7.0, 48);
+        let hub_inner = geometry::circle(12.0 * d.unit(), 48);
+        let hub_outer = geometry::circle(d.pin_radius - 7.0 * d.unit(), 48);
         let (pos, tri) = geometry::extrude_band(&hub_inner, &hub_outer, w * 0.6);
         rec.log_static(
             p::HUB,
@@ -277,7 +277,7 @@ impl Logger {
         rec.log_static(
             format!("{}/pins", p::HUB).as_str(),
             &Points3D::new((0..d.shoes).map(|i| v3(d.pin(i), w / 2.0 + 1.0)))
-                .with_radii([3.0])
+                .with_radii([3.0 * d.unit() as f32])
                 .with_colors([Color::from_rgb(30, 30, 35)]),
         )?;
         // Shoes: body and lining meshes in each shoe's own frame (origin at its pin).
@@ -493,7 +493,7 @@ impl Logger {
         let springs: Vec<Vec<[f32; 3]>> = (0..d.shoes)
             .map(|i| {
                 let (s1, s2) = d.spring_anchors(i, phi);
-                ClutchDrawing::spring_coil(s1, s2, 7, 2.2)
+                ClutchDrawing::spring_coil(s1, s2, 7, 2.2 * d.unit())
                     .into_iter()
                     .map(|q| v3(q, z_top * 0.5))
                     .collect()
