@@ -343,6 +343,32 @@ mod tests {
         }
     }
 
+    /// Regression: cutting a step at an event once shortened `h`, which rescaled the dense
+    /// output, so frames sampled before an event inside the cut step were wrong (a braking
+    /// phase decelerated visibly faster than the closed form). A cut step must keep its
+    /// interpolant.
+    #[test]
+    fn truncating_a_step_keeps_its_interpolant() {
+        let tol = Tolerances {
+            rtol: 1e-8,
+            atol: 1e-8,
+            max_step: 0.5,
+        };
+        let mut st = Dopri5::new(tol, 0.5);
+        let mut y = [0.0; N];
+        y[2] = 1.0;
+        let f0 = rhs(0.0, &y);
+        let full = st.step(&mut rhs, 0.0, &y, &f0, 0.5).expect("step");
+        let mut cut = full;
+        cut.truncate(0.3);
+        assert_eq!(cut.t1(), 0.3);
+        assert_eq!(cut.y1, full.at(0.3));
+        for k in 0..=6 {
+            let t = 0.05 * k as f64;
+            assert_eq!(cut.at(t), full.at(t));
+        }
+    }
+
     #[test]
     fn root_location_is_tight() {
         let root = locate_root(|s| 0.3 - s * s, 0.3, -0.7, 1e-14);
