@@ -248,10 +248,7 @@ fn log_map(
         lab.push(format!("{:.3} kg", s.masses[j]));
     }
     pos.push([np as f32 / 2.0, nm as f32 + 3.0]);
-    lab.push(format!(
-        "preload → ({:.0}…{:.0} rpm: blue…red; black: does not engage)",
-        range.0, range.1
-    ));
+    lab.push(format!("{:.0} (blue) … {:.0} rpm (red)", range.0, range.1));
     rec.log_static(
         format!("{path}/axes").as_str(),
         &Points2D::new(pos).with_radii([0.05]).with_labels(lab),
