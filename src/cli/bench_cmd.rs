@@ -203,6 +203,24 @@ fn bench_surrogate(dir: &Path, repeat: usize) -> anyhow::Result<()> {
                 let _ = std::hint::black_box(crate::sweep::evaluate(&scene, &point));
             }
         }) / 200.0;
+        // The source's way: the same model in 10⁶ fixed steps of 0.1 ms over the 100 s drive.
+        let mut fixed = scene.clone();
+        fixed.sim.tolerances.max_step = 1e-4;
+        let d0 = designs[0];
+        let fixed_secs = median_secs(repeat.min(3), || {
+            let point = crate::sweep::DesignPoint {
+                config,
+                preload: d0[0],
+                mass: d0[1],
+                scale: d0[2],
+            };
+            let _ = std::hint::black_box(crate::sweep::evaluate(&fixed, &point));
+        });
+        println!(
+            "surrogate {config}: one design in 10^6-step fixed-step style (max step 0.1 ms) {:.0} ms, {:.0}× the prediction",
+            fixed_secs * 1e3,
+            fixed_secs / one
+        );
         println!(
             "surrogate {config}: 200×200 heatmap {:.1} ms; one design {:.2} µs predicted vs {:.1} µs simulated ({:.0}× faster)",
             grid_secs * 1e3,
