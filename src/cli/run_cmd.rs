@@ -225,7 +225,14 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
 /// whether it was logged.
 fn log_engagement_map(rec: &rerun::RecordingStream, scenario: &Scenario) -> anyhow::Result<bool> {
     use super::surrogate_cmd::{MASS_RANGE_KG, PRELOAD_RANGE_N, shipped_model, sweep_dots};
-    if !matches!(scenario.system.drive, crate::physics::Drive::Scooter(_)) {
+    // The shipped networks learned the source's study: its scooter, gearbox and clutch, with only
+    // preload, mass, scale and configuration varied. Any other system gets no heatmap.
+    let reference = Scenario::parse(
+        std::path::Path::new("scooter_config_a.toml"),
+        include_str!("../../scenes/scooter_config_a.toml"),
+        &[],
+    )?;
+    if !same_study(&scenario.system, &reference.system) {
         return Ok(false);
     }
     let config = scenario.system.config;
@@ -260,4 +267,15 @@ fn log_engagement_map(rec: &rerun::RecordingStream, scenario: &Scenario) -> anyh
         Some((p.spring_preload, p.shoe_mass, label)),
     )?;
     Ok(true)
+}
+
+/// Whether `sys` differs from the study's `reference` only in the design variables the network
+/// takes (preload, shoe mass, geometry scale) and the configuration.
+fn same_study(sys: &crate::sim::System, reference: &crate::sim::System) -> bool {
+    let mut p = sys.clutch.params().clone();
+    let r = reference.clutch.params();
+    p.spring_preload = r.spring_preload;
+    p.shoe_mass = r.shoe_mass;
+    p.geo_scale = r.geo_scale;
+    p == *r && sys.gearbox == reference.gearbox && sys.drive == reference.drive
 }

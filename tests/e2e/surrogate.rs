@@ -267,3 +267,41 @@ fn scooter_recording_shows_the_engagement_map_with_the_scene_marked() {
         rows.keys().collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn a_scene_outside_the_study_gets_no_engagement_map() {
+    // The shipped networks learned the source's scooter with its own clutch; corrected physics
+    // or another vehicle would make their map wrong, so it is left out.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("scooter_config_a_corrected.toml"),
+            "--save",
+            "c.rrd",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (rows, _, _) = super::recording::read_back(&dir.path().join("c.rrd"));
+    assert!(!rows.contains_key("/heatmap/this_design"));
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("scooter_config_a.toml"),
+            "--set",
+            "clutch.shoe_mass_kg=0.12",
+            "--save",
+            "d.rrd",
+            "-q",
+        ],
+    );
+    assert!(o.status.success());
+    let (rows, _, _) = super::recording::read_back(&dir.path().join("d.rrd"));
+    assert!(
+        rows.contains_key("/heatmap/this_design"),
+        "a design variable may change"
+    );
+}
