@@ -67,7 +67,9 @@ impl<S: FrameSink + ?Sized> FrameSink for &mut S {
     }
 }
 
-impl FrameSink for crossbeam_channel::Sender<super::super::sim::SimMessage> {
+/// The channel adapter of the simulation thread: `send` blocks while a bounded channel is full,
+/// so a slow logger slows the simulator instead of losing frames.
+impl FrameSink for crossbeam_channel::Sender<super::SimMessage> {
     fn frame(&mut self, frame: &Frame) -> Result<(), SinkClosed> {
         self.send(super::SimMessage::Frame(Box::new(frame.clone())))
             .map_err(|_| SinkClosed)
