@@ -324,8 +324,8 @@ mod tests {
         assert!(ratio > 3.0 && ratio < 12.0, "ratio {ratio}");
     }
 
-    #[test]
-    fn dense_output_is_accurate_inside_a_step() {
+    /// One large step of the oscillator y'' = −y from y(0) = 0, y'(0) = 1 (solution sin t).
+    fn sine_step() -> Step {
         let tol = Tolerances {
             rtol: 1e-8,
             atol: 1e-8,
@@ -333,10 +333,14 @@ mod tests {
         };
         let mut st = Dopri5::new(tol, 0.5);
         let mut y = [0.0; N];
-        y[1] = 0.0;
         y[2] = 1.0;
         let f0 = rhs(0.0, &y);
-        let s = st.step(&mut rhs, 0.0, &y, &f0, 0.5).expect("step");
+        st.step(&mut rhs, 0.0, &y, &f0, 0.5).expect("step")
+    }
+
+    #[test]
+    fn dense_output_is_accurate_inside_a_step() {
+        let s = sine_step();
         for k in 1..10 {
             let t = s.h * k as f64 / 10.0;
             assert!((s.at(t)[1] - t.sin()).abs() < 1e-7);
@@ -349,16 +353,7 @@ mod tests {
     /// interpolant.
     #[test]
     fn truncating_a_step_keeps_its_interpolant() {
-        let tol = Tolerances {
-            rtol: 1e-8,
-            atol: 1e-8,
-            max_step: 0.5,
-        };
-        let mut st = Dopri5::new(tol, 0.5);
-        let mut y = [0.0; N];
-        y[2] = 1.0;
-        let f0 = rhs(0.0, &y);
-        let full = st.step(&mut rhs, 0.0, &y, &f0, 0.5).expect("step");
+        let full = sine_step();
         let mut cut = full;
         cut.truncate(0.3);
         assert_eq!(cut.t1(), 0.3);

@@ -246,62 +246,45 @@ fn train_predict_and_heatmap_from_the_command_line() {
     assert!(text(&o).1.contains("bad.safetensors"), "{:?}", text(&o));
 }
 
-#[test]
-fn scooter_recording_shows_the_engagement_map_with_the_scene_marked() {
+/// Runs a shipped scene with `--save` and whether its recording has the engagement map.
+fn has_engagement_map(scene_name: &str, extra: &[&str]) -> bool {
     let dir = tempfile::tempdir().expect("tempdir");
-    let o = clutchsim(
-        dir.path(),
-        &[
-            "run",
-            &scene("scooter_config_b.toml"),
-            "--save",
-            "s.rrd",
-            "-q",
-        ],
-    );
+    let s = scene(scene_name);
+    // Few frames: only the heatmap matters here.
+    let mut args = vec![
+        "run",
+        s.as_str(),
+        "--save",
+        "r.rrd",
+        "-q",
+        "--set",
+        "record.rate_hz=2",
+        "--set",
+        "record.event_window_s=0",
+    ];
+    args.extend_from_slice(extra);
+    let o = clutchsim(dir.path(), &args);
     assert!(o.status.success(), "{:?}", text(&o));
-    let (rows, _, _) = super::recording::read_back(&dir.path().join("s.rrd"));
-    assert!(
-        rows.contains_key("/heatmap/this_design"),
-        "{:?}",
-        rows.keys().collect::<Vec<_>>()
-    );
+    let (rows, _, _) = super::recording::read_back(&dir.path().join("r.rrd"));
+    rows.contains_key("/heatmap/this_design")
 }
 
 #[test]
-fn a_scene_outside_the_study_gets_no_engagement_map() {
+fn the_engagement_map_appears_only_for_scenes_inside_the_networks_study() {
     // The shipped networks learned the source's scooter with its own clutch; corrected physics
-    // or another vehicle would make their map wrong, so it is left out.
-    let dir = tempfile::tempdir().expect("tempdir");
-    let o = clutchsim(
-        dir.path(),
-        &[
-            "run",
-            &scene("scooter_config_a_corrected.toml"),
-            "--save",
-            "c.rrd",
-            "-q",
-        ],
-    );
-    assert!(o.status.success(), "{:?}", text(&o));
-    let (rows, _, _) = super::recording::read_back(&dir.path().join("c.rrd"));
-    assert!(!rows.contains_key("/heatmap/this_design"));
-    let o = clutchsim(
-        dir.path(),
-        &[
-            "run",
-            &scene("scooter_config_a.toml"),
-            "--set",
-            "clutch.shoe_mass_kg=0.12",
-            "--save",
-            "d.rrd",
-            "-q",
-        ],
-    );
-    assert!(o.status.success());
-    let (rows, _, _) = super::recording::read_back(&dir.path().join("d.rrd"));
+    // or another vehicle would make their map wrong, so it is left out there.
+    assert!(has_engagement_map("scooter_config_b.toml", &[]));
     assert!(
-        rows.contains_key("/heatmap/this_design"),
+        has_engagement_map(
+            "scooter_config_a.toml",
+            &["--set", "clutch.shoe_mass_kg=0.12"]
+        ),
         "a design variable may change"
     );
+    assert!(!has_engagement_map("scooter_config_a_corrected.toml", &[]));
+    assert!(!has_engagement_map(
+        "scooter_config_a.toml",
+        &["--set", "load.vehicle_mass_kg=150"]
+    ));
+    assert!(!has_engagement_map("paper_config_a.toml", &[]));
 }
