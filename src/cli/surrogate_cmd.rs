@@ -291,7 +291,13 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
             .into(),
         ];
         if let Some(lines) = &sweep {
-            heatmap::log_speed_map(rec, "speed_map", lines, &config, args.geo_scale)?;
+            crate::viz::sweep_rec::log_csv_speed_map(
+                rec,
+                "speed_map",
+                lines,
+                &config,
+                args.geo_scale,
+            )?;
             views.push(
                 rerun::blueprint::Spatial2DView::new(format!(
                     "Full-engagement speed, configuration {config} (simulated)"

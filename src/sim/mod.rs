@@ -1093,9 +1093,15 @@ impl<'a> Sim<'a> {
         let swing = if ctx.on_drum {
             clutch.contact_rotation()
         } else {
+            // A play operator between the outward and inward equilibria (they coincide, and
+            // one solve suffices, unless disengagement hysteresis is on).
             let out = clutch.swing_angle(w_s, true);
-            let inw = clutch.swing_angle(w_s, false);
-            self.last_swing.clamp(out, inw.max(out))
+            if clutch.params().corrections.disengagement_hysteresis {
+                let inw = clutch.swing_angle(w_s, false);
+                self.last_swing.clamp(out, inw.max(out))
+            } else {
+                out
+            }
         };
         self.last_swing = swing;
         // Pressure from the friction actually carried: μ_eff from T = n·μ·r·K·ΔM/(a·I_N − ε·μ·I_F).

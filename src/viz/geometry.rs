@@ -53,6 +53,8 @@ pub struct ClutchDrawing {
     pub cm_radius: f64,
     /// Swing angle at contact φ_c.
     pub contact_rotation: f64,
+    /// Angle of maximum pressure θa.
+    pub max_pressure_angle: f64,
     linkage: Option<(f64, f64, f64, f64, f64, f64)>,
 }
 
@@ -96,6 +98,7 @@ impl ClutchDrawing {
             cm_angle: (c / cm_radius).clamp(-1.0, 1.0).asin(),
             cm_radius,
             contact_rotation: clutch.contact_rotation(),
+            max_pressure_angle: clutch.max_pressure_angle(),
             linkage,
         }
     }
@@ -164,16 +167,14 @@ impl ClutchDrawing {
     /// pressure shape sin θ / sin θa of each.
     pub fn contact_arc(&self, i: usize, phi: f64, steps: usize) -> Vec<(P2, f64)> {
         let (t1, t2) = self.lining;
-        let theta_a = if t1 <= PI / 2.0 && PI / 2.0 <= t2 {
-            PI / 2.0
-        } else {
-            t2.min(t1.max(t2))
-        };
         (0..=steps)
             .map(|k| {
                 let th = t1 + (t2 - t1) * k as f64 / steps as f64;
                 let rest = polar(self.lining_outer, th + self.pin_angle(i));
-                (self.swing(i, rest, phi), th.sin() / theta_a.sin())
+                (
+                    self.swing(i, rest, phi),
+                    th.sin() / self.max_pressure_angle.sin(),
+                )
             })
             .collect()
     }

@@ -517,16 +517,12 @@ impl Logger {
             origins.push(v3(cm, z_top + 2.0));
             vectors.push([(cm[0] / rn * l) as f32, (cm[1] / rn * l) as f32, 0.0]);
         }
-        rec.log(
+        self.log_arrows(
             p::FORCE_CENTRIFUGAL,
-            &Arrows3D::from_vectors(vectors)
-                .with_origins(origins)
-                .with_radii([0.8])
-                .with_colors([Color::from_rgb(31, 119, 180)])
-                .with_labels(first_label(
-                    d.shoes,
-                    format!("centrifugal {:.0} N", f.shoe.centrifugal_force),
-                )),
+            origins,
+            vectors,
+            Color::from_rgb(31, 119, 180),
+            format!("centrifugal {:.0} N", f.shoe.centrifugal_force),
         )?;
         // Friction on a shoe follows the torque on the carrier: −τ_c (A) or +τ_c (B).
         let carrier_torque = match self.plan.config {
@@ -564,27 +560,19 @@ impl Logger {
                 }
             }
         }
-        rec.log(
+        self.log_arrows(
             p::FORCE_NORMAL,
-            &Arrows3D::from_vectors(n_v)
-                .with_origins(n_o)
-                .with_radii([0.8])
-                .with_colors([Color::from_rgb(120, 120, 120)])
-                .with_labels(first_label(
-                    d.shoes,
-                    format!("normal {:.0} N", f.shoe.normal_force),
-                )),
+            n_o,
+            n_v,
+            Color::from_rgb(120, 120, 120),
+            format!("normal {:.0} N", f.shoe.normal_force),
         )?;
-        rec.log(
+        self.log_arrows(
             p::FORCE_FRICTION,
-            &Arrows3D::from_vectors(f_v)
-                .with_origins(f_o)
-                .with_radii([0.8])
-                .with_colors([palette::CLUTCH])
-                .with_labels(first_label(
-                    d.shoes,
-                    format!("friction {:.0} N", f.shoe.friction_force),
-                )),
+            f_o,
+            f_v,
+            palette::CLUTCH,
+            format!("friction {:.0} N", f.shoe.friction_force),
         )?;
         rec.log(
             p::CONTACT,
@@ -596,6 +584,27 @@ impl Logger {
                 } else {
                     Vec::new()
                 }),
+        )?;
+        Ok(())
+    }
+
+    /// One batch of force arrows, labelled on the first only.
+    fn log_arrows(
+        &self,
+        path: &str,
+        origins: Vec<[f32; 3]>,
+        vectors: Vec<[f32; 3]>,
+        color: impl Into<Color>,
+        label: String,
+    ) -> anyhow::Result<()> {
+        let n = vectors.len();
+        self.rec.log(
+            path,
+            &Arrows3D::from_vectors(vectors)
+                .with_origins(origins)
+                .with_radii([0.8])
+                .with_colors([color.into()])
+                .with_labels(first_label(n, label)),
         )?;
         Ok(())
     }

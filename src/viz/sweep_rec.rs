@@ -52,24 +52,24 @@ fn unique(mut v: Vec<f64>) -> Vec<f64> {
     v
 }
 
-fn surface(rows: &[SweepRow], config: Configuration, scale: f64) -> Option<Surface> {
-    let rows: Vec<&SweepRow> = rows
-        .iter()
-        .filter(|r| r.point.config == config && r.point.scale == scale)
-        .collect();
-    if rows.is_empty() {
+/// A design's place and speeds in a grid: (preload N, mass kg, full-engagement rpm or NaN,
+/// contact rpm or NaN).
+type Cell = (f64, f64, f64, f64);
+
+fn surface_of(cells: &[Cell]) -> Option<Surface> {
+    if cells.is_empty() {
         return None;
     }
-    let preloads = unique(rows.iter().map(|r| r.point.preload).collect());
-    let masses = unique(rows.iter().map(|r| r.point.mass).collect());
+    let preloads = unique(cells.iter().map(|c| c.0).collect());
+    let masses = unique(cells.iter().map(|c| c.1).collect());
     let (np, nm) = (preloads.len(), masses.len());
     let mut full = vec![f64::NAN; np * nm];
     let mut contact = vec![f64::NAN; np * nm];
-    for r in rows {
-        let i = preloads.iter().position(|p| *p == r.point.preload)?;
-        let j = masses.iter().position(|m| *m == r.point.mass)?;
-        full[i * nm + j] = r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w));
-        contact[i * nm + j] = rad_s_to_rpm(r.contact_speed);
+    for &(pre, m, f, c) in cells {
+        let i = preloads.iter().position(|p| *p == pre)?;
+        let j = masses.iter().position(|x| *x == m)?;
+        full[i * nm + j] = f;
+        contact[i * nm + j] = c;
     }
     Some(Surface {
         preloads,
@@ -77,6 +77,64 @@ fn surface(rows: &[SweepRow], config: Configuration, scale: f64) -> Option<Surfa
         full,
         contact,
     })
+}
+
+fn surface(rows: &[SweepRow], config: Configuration, scale: f64) -> Option<Surface> {
+    let cells: Vec<Cell> = rows
+        .iter()
+        .filter(|r| r.point.config == config && r.point.scale == scale)
+        .map(|r| {
+            let full = r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w));
+            (
+                r.point.preload,
+                r.point.mass,
+                full,
+                rad_s_to_rpm(r.contact_speed),
+            )
+        })
+        .collect();
+    surface_of(&cells)
+}
+
+/// The full-engagement speed map of one configuration and scale of a sweep CSV, as in a sweep
+/// recording (black where the design does not engage).
+pub fn log_csv_speed_map(
+    rec: &RecordingStream,
+    path: &str,
+    lines: &[crate::sweep::CsvLine],
+    config: &str,
+    scale: f64,
+) -> anyhow::Result<()> {
+    let cells: Vec<Cell> = lines
+        .iter()
+        .filter(|l| l.key.0 == config && (l.key.3 - scale).abs() < 1e-12)
+        .map(|l| {
+            (
+                l.key.1,
+                l.key.2,
+                l.full_engagement_rpm.unwrap_or(f64::NAN),
+                f64::NAN,
+            )
+        })
+        .collect();
+    let Some(s) = surface_of(&cells) else {
+        return Ok(());
+    };
+    let speeds = s.full.iter().copied().filter(|v| !v.is_nan());
+    let range = speeds.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    log_map(
+        rec,
+        path,
+        &s,
+        &s.full,
+        if range.0.is_finite() {
+            range
+        } else {
+            (0.0, 1.0)
+        },
+    )
 }
 
 const SIDE: f64 = 100.0;

@@ -167,9 +167,8 @@ fn train_predict_and_heatmap_from_the_command_line() {
         "column order does not matter"
     );
     // A model of configuration A is refused for B unless asked.
-    let o = clutchsim(
-        dir.path(),
-        &[
+    let predict_b = |extra: &[&str]| {
+        let mut a = vec![
             "predict",
             "--model",
             "m.safetensors",
@@ -179,24 +178,13 @@ fn train_predict_and_heatmap_from_the_command_line() {
             "0.1",
             "--config",
             "B",
-        ],
-    );
+        ];
+        a.extend_from_slice(extra);
+        clutchsim(dir.path(), &a)
+    };
+    let o = predict_b(&[]);
     assert_eq!(o.status.code(), Some(2));
-    let o = clutchsim(
-        dir.path(),
-        &[
-            "predict",
-            "--model",
-            "m.safetensors",
-            "--preload-n",
-            "100",
-            "--mass-kg",
-            "0.1",
-            "--config",
-            "B",
-            "--allow-other-config",
-        ],
-    );
+    let o = predict_b(&["--allow-other-config"]);
     assert!(o.status.success());
     let o = clutchsim(
         dir.path(),
