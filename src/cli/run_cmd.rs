@@ -8,7 +8,9 @@ use serde::Serialize;
 
 use super::{Interrupted, RunArgs};
 use crate::scene::Scenario;
-use crate::sim::{self, Event, FrameSink, NullSink, RunSummary, SimError, SimMessage, SinkClosed};
+use crate::sim::{
+    self, Event, FrameSink, NullSink, RunSummary, SimMessage, SinkClosed, StopReason,
+};
 use crate::units::rad_s_to_rpm;
 use crate::viz::logger::{self, Logger};
 use crate::viz::output::{Output, Recording, write_atomic};
@@ -183,13 +185,14 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
     });
     let outcome = (|| -> anyhow::Result<RunSummary> {
         let logger = log_result??;
-        let summary = match sim_result? {
-            Ok(s) => s,
-            Err(SimError::SinkClosed { .. }) if cancel.load(Ordering::Relaxed) => {
-                return Err(Interrupted.into());
-            }
-            Err(e) => return Err(e).context("simulation failed"),
-        };
+        let summary = sim_result?.context("simulation failed")?;
+        if summary.stop == StopReason::Cancelled {
+            return Err(if cancel.load(Ordering::Relaxed) {
+                Interrupted.into()
+            } else {
+                anyhow::anyhow!("the logger stopped before the run ended")
+            });
+        }
         let rec = logger.finish(&summary)?;
         let heatmap = log_engagement_map(&rec, scenario)?;
         let selection = crate::viz::default_selection(&summary);

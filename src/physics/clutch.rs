@@ -216,6 +216,21 @@ pub enum ClutchError {
     },
 }
 
+/// The loads on one shoe at an instant (see [`Clutch::shoe_loads`]). SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ShoeLoads {
+    /// μ_eff: the friction coefficient in use (μ_d slipping, ≤ μ_s stuck, 0 off the drum).
+    pub friction_coefficient: f64,
+    /// Peak lining pressure p_a, Pa.
+    pub peak_pressure: f64,
+    /// Magnitude of the drum's normal force resultant on the shoe, N.
+    pub normal_force: f64,
+    /// Magnitude of the drum's friction force resultant on the shoe, N.
+    pub friction_force: f64,
+    /// Centrifugal force on the shoe, N.
+    pub centrifugal_force: f64,
+}
+
 /// A validated clutch with every derived quantity, at its geometry scale. SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clutch {
@@ -782,6 +797,46 @@ impl Clutch {
             self.contact_pressure(omega, friction, action)
         } else {
             0.0
+        }
+    }
+
+    /// The loads on one shoe resting on the drum at carrier speed ω while the clutch carries
+    /// `torque` (|τ_c|, N·m) with shoes acting as `action`; all zero with the shoes off the drum.
+    ///
+    /// The friction actually used is μ_eff, solved from T = n·μ·r·K·ΔM/(a·I_N − ε·μ·I_F): μ_d
+    /// while slipping, at most μ_s while stuck. The peak pressure p_a and the normal force
+    /// follow from it (the normal resultant of the long-shoe pressure p_a·sin θ/sin θa has the
+    /// components b·r·p_a/sin θa·(I_N, ½(sin²θ2 − sin²θ1))).
+    pub fn shoe_loads(
+        &self,
+        omega: f64,
+        torque: f64,
+        action: ShoeAction,
+        on_drum: bool,
+    ) -> ShoeLoads {
+        let dm = self.applied_moment(omega).max(0.0);
+        let (n, r) = (self.params.shoes as f64, self.r);
+        let (a, i_n, i_f, k) = (self.a, self.i_n, self.i_f, self.k_cos);
+        let mu_eff = if on_drum && dm > 0.0 {
+            torque * a * i_n / (n * r * k * dm + action.epsilon() * torque * i_f)
+        } else {
+            0.0
+        };
+        let lever = a * i_n - action.epsilon() * mu_eff * i_f;
+        let peak_pressure = if on_drum {
+            self.theta_a.sin() * dm / (self.b * r * lever)
+        } else {
+            0.0
+        };
+        let (t1, t2) = (self.params.lining_start, self.params.lining_end);
+        let s_int = 0.5 * (t2.sin().powi(2) - t1.sin().powi(2));
+        let normal_force = peak_pressure * self.b * r / self.theta_a.sin() * i_n.hypot(s_int);
+        ShoeLoads {
+            friction_coefficient: mu_eff,
+            peak_pressure,
+            normal_force,
+            friction_force: mu_eff * normal_force,
+            centrifugal_force: self.centrifugal_force(omega),
         }
     }
 

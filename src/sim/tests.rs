@@ -1,6 +1,7 @@
 use super::*;
 use crate::physics::{ClutchParams, TorquePhase};
 use crate::scene::Scenario;
+use crate::units::rad_s_to_rpm;
 use std::path::Path;
 
 fn scene(name: &str) -> Scenario {

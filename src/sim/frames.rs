@@ -1,0 +1,194 @@
+//! Frame sampling: which instants of a run become [`Frame`]s, and what a frame holds.
+//!
+//! Accepted steps wait in a queue until no event window can still open over them; then their
+//! dense output is sampled on the regular grid plus the dense grid of every event window that
+//! overlaps them. Sampling never changes the integration.
+
+use std::collections::VecDeque;
+
+use super::integrator::{State, Step};
+use super::machine::{Ctx, Mode, Model};
+use super::{ClutchPhase, Energy, Frame, FrameRate, Gear, Shaft, ShoeFrame};
+use crate::physics::Configuration;
+
+/// The sampler's memory: queued steps, open event windows and the shoes' last swing angle.
+pub(super) struct FrameSampler {
+    rate: FrameRate,
+    pending: VecDeque<(Step, Ctx)>,
+    windows: Vec<(f64, f64)>,
+    times: Vec<f64>,
+    last_swing: f64,
+    /// Frames produced so far (the next frame's index).
+    pub frames: u64,
+}
+
+impl FrameSampler {
+    pub fn new(rate: FrameRate) -> Self {
+        FrameSampler {
+            rate,
+            pending: VecDeque::new(),
+            windows: Vec::new(),
+            times: Vec::new(),
+            last_swing: 0.0,
+            frames: 0,
+        }
+    }
+
+    /// Queues an accepted (possibly cut) step for sampling.
+    pub fn push(&mut self, step: Step, ctx: Ctx) {
+        self.pending.push_back((step, ctx));
+    }
+
+    /// Opens the dense window around an event at `t`.
+    pub fn open_window(&mut self, t: f64) {
+        let w = self.rate.event_window_s;
+        self.windows.push((t - w, t + w));
+    }
+
+    /// Half-width of the event windows, s: steps older than this before the newest are final.
+    pub fn window(&self) -> f64 {
+        self.rate.event_window_s
+    }
+
+    /// Samples the queued steps that end before `t_limit`, handing each frame to `emit`.
+    pub fn flush_older_than<E>(
+        &mut self,
+        model: &Model,
+        t_limit: f64,
+        mut emit: impl FnMut(Frame) -> Result<(), E>,
+    ) -> Result<(), E> {
+        while let Some((step, _)) = self.pending.front() {
+            if step.t1() > t_limit {
+                break;
+            }
+            let Some((step, ctx)) = self.pending.pop_front() else {
+                break;
+            };
+            self.sample_times(step.t0, step.t1());
+            let times = std::mem::take(&mut self.times);
+            for &t in &times {
+                let y = step.at(t);
+                let f = self.observe(model, &ctx, t, &y, None);
+                emit(f)?;
+            }
+            self.times = times;
+        }
+        Ok(())
+    }
+
+    /// Frame times in (a, b]: the regular grid plus the dense grid inside event windows.
+    fn sample_times(&mut self, a: f64, b: f64) {
+        let fr = self.rate;
+        self.times.clear();
+        let grid = |times: &mut Vec<f64>, lo: f64, hi: f64, rate: f64| {
+            let mut k = (lo * rate).floor() + 1.0;
+            while k / rate <= hi {
+                times.push(k / rate);
+                k += 1.0;
+            }
+        };
+        grid(&mut self.times, a, b, fr.rate_hz);
+        self.windows.retain(|&(_, hi)| hi > a);
+        for &(lo, hi) in &self.windows {
+            if hi > a && lo < b {
+                grid(&mut self.times, a.max(lo), b.min(hi), fr.event_rate_hz);
+            }
+        }
+        self.times.sort_by(f64::total_cmp);
+        self.times.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
+    }
+
+    /// The frame at (t, y) in context `ctx`; counts it.
+    pub fn observe(
+        &mut self,
+        model: &Model,
+        ctx: &Ctx,
+        t: f64,
+        y: &State,
+        event: Option<u32>,
+    ) -> Frame {
+        let sys = model.sys;
+        let clutch = &sys.clutch;
+        let d = model.dynamics(ctx, y);
+        let w_s = model.carrier_speed(y);
+        let slip = y[1] - y[3];
+        let direction = ctx.mode.slip_direction(d.tau_req);
+        let action = sys.config.shoe_action(direction);
+        let capacity = model.static_capacity(ctx, y, direction);
+        let swing = if ctx.on_drum {
+            clutch.contact_rotation()
+        } else {
+            // A play operator between the outward and inward equilibria (they coincide, and
+            // one solve suffices, unless disengagement hysteresis is on).
+            let out = clutch.swing_angle(w_s, true);
+            if clutch.params().corrections.disengagement_hysteresis {
+                let inw = clutch.swing_angle(w_s, false);
+                self.last_swing.clamp(out, inw.max(out))
+            } else {
+                out
+            }
+        };
+        self.last_swing = swing;
+        let loads = clutch.shoe_loads(w_s, d.tau_c.abs(), action, ctx.on_drum);
+        let (carrier_angle, drum_angle) = match sys.config {
+            Configuration::A => (y[0], y[2]),
+            Configuration::B => (y[2], y[0]),
+        };
+        let gear = match ctx.mode {
+            Mode::Rest => Gear::Rest,
+            Mode::First => Gear::First,
+            Mode::Shift(_) | Mode::Held => Gear::Shift,
+            Mode::Second => Gear::Second,
+        };
+        let phase = match ctx.mode {
+            Mode::Second if ctx.on_drum => ClutchPhase::Locked,
+            _ if ctx.on_drum => ClutchPhase::Slipping,
+            _ if swing > 0.0 => ClutchPhase::Swinging,
+            _ => ClutchPhase::Open,
+        };
+        let index = self.frames;
+        self.frames += 1;
+        Frame {
+            t,
+            index,
+            event,
+            input: Shaft {
+                angle: y[0],
+                speed: y[1],
+                acceleration: d.alpha1,
+            },
+            driven: Shaft {
+                angle: y[2],
+                speed: y[3],
+                acceleration: d.alpha2,
+            },
+            output_speed: y[3] / sys.gearbox.second_ratio,
+            carrier_angle,
+            drum_angle,
+            input_torque: d.t_in,
+            load_torque: d.t_out,
+            clutch_torque: d.tau_c,
+            static_capacity: capacity,
+            owc_torque: if ctx.mode == Mode::First {
+                d.lambda
+            } else {
+                0.0
+            },
+            slip_speed: slip,
+            clutch_heat_power: d.tau_c * slip,
+            gear,
+            clutch: phase,
+            owc_locked: matches!(ctx.mode, Mode::First | Mode::Rest),
+            shoe_action: action,
+            shoe: ShoeFrame {
+                swing_angle: swing,
+                on_drum: ctx.on_drum,
+                peak_pressure: loads.peak_pressure,
+                normal_force: loads.normal_force,
+                friction_force: loads.friction_force,
+                centrifugal_force: loads.centrifugal_force,
+            },
+            energy: Energy::of_state(&sys.gearbox, y),
+        }
+    }
+}
