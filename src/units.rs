@@ -1,7 +1,8 @@
 //! Unit conversions at the edges of the program.
 //!
 //! Everything inside clutchsim is SI (m, kg, s, rad, N, N·m, Pa). Scene files and displays use
-//! rpm, mm and degrees; these helpers are the only place the factors live.
+//! rpm, mm, degrees, km/h and °C; these helpers hold the conversion factors, and
+//! [`fmt_num`] is how a number a person typed is printed back.
 
 use std::f64::consts::PI;
 
@@ -43,6 +44,29 @@ pub fn n_per_mm_to_n_per_m(k: f64) -> f64 {
     k * 1e3
 }
 
+/// Converts a spring rate in N/m to N/mm.
+pub fn n_per_m_to_n_per_mm(k: f64) -> f64 {
+    k * 1e-3
+}
+
+/// Prints a number for a person: 9 significant digits at most (so 4.5 mm that went through
+/// metres prints as 4.5, not 4.500000000000001), in exponent form when very large or small.
+pub fn fmt_num(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let rounded: f64 = format!("{x:.8e}").parse().unwrap_or(x);
+    let a = rounded.abs();
+    if (1e-6..1e9).contains(&a) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -53,5 +77,17 @@ mod tests {
         assert!((rpm_to_rad_s(60.0) - 2.0 * PI).abs() < 1e-12);
         assert_eq!(mm_to_m(72.5), 0.0725);
         assert!((deg_to_rad(180.0) - PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn numbers_print_round_and_huge_ones_in_exponent_form() {
+        assert_eq!(fmt_num(m_to_mm(mm_to_m(4.5))), "4.5");
+        assert_eq!(fmt_num(4.500000000000001), "4.5");
+        assert_eq!(fmt_num(-0.1), "-0.1");
+        assert_eq!(fmt_num(100000.0), "100000");
+        assert_eq!(fmt_num(1e308), "1e308");
+        assert_eq!(fmt_num(2.5e-9), "2.5e-9");
+        assert_eq!(fmt_num(0.0), "0");
+        assert_eq!(fmt_num(f64::NAN), "NaN");
     }
 }

@@ -11,6 +11,8 @@
 
 use std::f64::consts::PI;
 
+use crate::units::{deg_to_rad, fmt_num, m_to_mm, mm_to_m, n_per_m_to_n_per_mm, rad_to_deg};
+
 /// Whether friction helps (energizing, leading shoe) or fights (de-energizing, trailing shoe)
 /// the applied moment that presses a shoe against the drum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -82,10 +84,10 @@ impl Linkage {
     /// The source's linkage: L_A = 52 mm, L_B = 12.5 mm, |A S2| = 71 mm, L0 = 38 mm.
     pub fn paper() -> Self {
         Linkage {
-            own_anchor: 52e-3,
-            neighbour_anchor: 12.5e-3,
-            pin_to_neighbour_anchor: 71e-3,
-            rest_length: 38e-3,
+            own_anchor: mm_to_m(52.0),
+            neighbour_anchor: mm_to_m(12.5),
+            pin_to_neighbour_anchor: mm_to_m(71.0),
+            rest_length: mm_to_m(38.0),
         }
     }
 }
@@ -158,27 +160,29 @@ impl ClutchParams {
     /// The source's clutch (physics.md §1: Lin & Lin's Table 1 completed from their MATLAB code)
     /// with the shoe mass and preload of its worked example, m = 0.1 kg and F_pre = 100 N.
     pub fn paper() -> Self {
+        // Lengths are written in the source's mm and converted once, exactly as a scene file's
+        // values are, so a scene that states a default gets the same bits as one that omits it.
         ClutchParams {
             shoes: 3,
             shoe_mass: 0.1,
-            lining_width: 23e-3,
-            lining_start: 33f64.to_radians(),
-            lining_end: 93f64.to_radians(),
-            pin_radius: 46e-3,
-            shoe_cm_radius: 46.696e-3,
-            centrifugal_arm: 39.516e-3,
-            spring_arm_own: 50.655e-3,
-            spring_arm_neighbour: 0.887e-3,
+            lining_width: mm_to_m(23.0),
+            lining_start: deg_to_rad(33.0),
+            lining_end: deg_to_rad(93.0),
+            pin_radius: mm_to_m(46.0),
+            shoe_cm_radius: mm_to_m(46.696),
+            centrifugal_arm: mm_to_m(39.516),
+            spring_arm_own: mm_to_m(50.655),
+            spring_arm_neighbour: mm_to_m(0.887),
             rubber_block_force: 9.064,
-            rubber_block_arm: 55e-3,
-            drum_radius: 72.5e-3,
+            rubber_block_arm: mm_to_m(55.0),
+            drum_radius: mm_to_m(72.5),
             mu_static: 0.2,
             mu_dynamic: 0.1,
             spring_preload: 100.0,
             spring_rate: None,
-            spring_pre_extension: 4.5e-3,
-            body_clearance: 4.5e-3,
-            lining_gap: 0.5e-3,
+            spring_pre_extension: mm_to_m(4.5),
+            body_clearance: mm_to_m(4.5),
+            lining_gap: mm_to_m(0.5),
             geo_scale: 1.0,
             spring_extension: SpringExtension::Linkage(Linkage::paper()),
             corrections: Corrections::default(),
@@ -189,15 +193,23 @@ impl ClutchParams {
 /// Why a clutch specification is impossible. Each message names the quantity and the rule.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClutchError {
-    /// A parameter is outside its allowed range.
-    #[error("{name} = {value} is out of range: {allowed}")]
+    /// A parameter is outside its own allowed range (see [`limits`]).
+    #[error("{name} = {} is out of range: allowed {allowed}", fmt_num(*value))]
     OutOfRange {
-        /// Parameter name, as in scene files.
+        /// Parameter name, as in scene files (`linkage.` prefixed for the linkage table).
         name: &'static str,
         /// The offending value, in the unit of the name.
         value: f64,
         /// The allowed range, in words.
-        allowed: &'static str,
+        allowed: String,
+    },
+    /// Parameters that are each in range but break a rule between them. Every key involved is
+    /// listed with its value and what it would need, so a caller can blame the key its user
+    /// changed.
+    #[error("{}", self.first_bound())]
+    Relation {
+        /// The keys involved: (name, value in the unit of the name, what is allowed for it).
+        bounds: Vec<(&'static str, f64, String)>,
     },
     /// The parameters are each valid but do not fit together.
     #[error("impossible geometry: {0}")]
@@ -214,6 +226,132 @@ pub enum ClutchError {
         /// The self-locking friction coefficient μ* = a·I_N/I_F.
         mu_star: f64,
     },
+}
+
+impl ClutchError {
+    fn first_bound(&self) -> String {
+        match self {
+            ClutchError::Relation { bounds } => match bounds.first() {
+                Some((name, value, allowed)) => format!(
+                    "{name} = {} is out of range: allowed {allowed}",
+                    fmt_num(*value)
+                ),
+                None => "parameters that do not fit together".into(),
+            },
+            other => other.to_string(),
+        }
+    }
+}
+
+/// The allowed range of each clutch parameter, in the unit of its scene key. These are the only
+/// copies of the rules: [`Clutch::new`] checks them, and the scene and command line map its
+/// errors to the file line or the flag.
+pub mod limits {
+    use crate::units::fmt_num;
+
+    /// One end of a range.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub enum Bound {
+        /// No bound on this side.
+        Free,
+        /// The value must be strictly beyond this.
+        Open(f64),
+        /// The value may equal this.
+        Closed(f64),
+    }
+
+    /// A range for one named parameter.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Limit {
+        /// The scene key.
+        pub key: &'static str,
+        /// Lower end.
+        pub low: Bound,
+        /// Upper end.
+        pub high: Bound,
+    }
+
+    impl Limit {
+        /// Whether `v` is finite and inside the range.
+        pub fn allows(&self, v: f64) -> bool {
+            let lo = match self.low {
+                Bound::Free => true,
+                Bound::Open(x) => v > x,
+                Bound::Closed(x) => v >= x,
+            };
+            let hi = match self.high {
+                Bound::Free => true,
+                Bound::Open(x) => v < x,
+                Bound::Closed(x) => v <= x,
+            };
+            v.is_finite() && lo && hi
+        }
+
+        /// The range in words, e.g. `0 < shoe_mass_kg <= 10` or `>= 0`.
+        pub fn allowed(&self) -> String {
+            let low = match self.low {
+                Bound::Free => None,
+                Bound::Open(x) => Some(("<", ">", fmt_num(x))),
+                Bound::Closed(x) => Some(("<=", ">=", fmt_num(x))),
+            };
+            let high = match self.high {
+                Bound::Free => None,
+                Bound::Open(x) => Some(("<", fmt_num(x))),
+                Bound::Closed(x) => Some(("<=", fmt_num(x))),
+            };
+            match (low, high) {
+                (Some((op, _, a)), Some((hop, b))) => format!("{a} {op} {} {hop} {b}", self.key),
+                (Some((_, op, a)), None) => format!("{op} {a}"),
+                (None, Some((op, b))) => format!("{op} {b}"),
+                (None, None) => "any finite value".into(),
+            }
+        }
+
+        /// `Ok` when `value` is allowed, else the error naming this key.
+        pub fn check(&self, value: f64) -> Result<(), super::ClutchError> {
+            if self.allows(value) {
+                Ok(())
+            } else {
+                Err(super::ClutchError::OutOfRange {
+                    name: self.key,
+                    value,
+                    allowed: self.allowed(),
+                })
+            }
+        }
+    }
+
+    const fn limit(key: &'static str, low: Bound, high: Bound) -> Limit {
+        Limit { key, low, high }
+    }
+    use Bound::{Closed, Free, Open};
+
+    /// n, shoes.
+    pub const SHOES: Limit = limit("shoes", Closed(2.0), Closed(12.0));
+    /// m, kg.
+    pub const SHOE_MASS_KG: Limit = limit("shoe_mass_kg", Open(0.0), Closed(10.0));
+    /// F_pre, N.
+    pub const SPRING_PRELOAD_N: Limit = limit("spring_preload_n", Closed(0.0), Closed(1e5));
+    /// k, N/mm.
+    pub const SPRING_RATE_N_PER_MM: Limit = limit("spring_rate_n_per_mm", Closed(0.0), Closed(1e5));
+    /// Geometry scale.
+    pub const GEO_SCALE: Limit = limit("geo_scale", Closed(0.5), Closed(2.0));
+    /// μ_d (μ_s has the cross rule μ_d <= μ_s <= 2).
+    pub const MU_DYNAMIC: Limit = limit("mu_dynamic", Open(0.0), Closed(2.0));
+    /// Upper end of μ_s.
+    pub const MU_MAX: f64 = 2.0;
+    /// θ1, deg (θ2 has the cross rule θ1 < θ2 <= 180).
+    pub const LINING_START_DEG: Limit = limit("lining_start_deg", Closed(0.0), Open(180.0));
+    /// Upper end of θ2, deg.
+    pub const LINING_END_MAX_DEG: f64 = 180.0;
+    /// A length that must be positive, mm.
+    pub const fn positive(key: &'static str) -> Limit {
+        limit(key, Open(0.0), Free)
+    }
+    /// A length or force that may be zero, in the key's unit.
+    pub const fn non_negative(key: &'static str) -> Limit {
+        limit(key, Closed(0.0), Free)
+    }
 }
 
 /// The loads on one shoe at an instant (see [`Clutch::shoe_loads`]). SI units.
@@ -334,23 +472,6 @@ fn checked_asin(x: f64) -> Option<f64> {
     (x.is_finite() && (-1.0..=1.0).contains(&x)).then(|| x.asin())
 }
 
-fn require(
-    name: &'static str,
-    value: f64,
-    ok: bool,
-    allowed: &'static str,
-) -> Result<(), ClutchError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(ClutchError::OutOfRange {
-            name,
-            value,
-            allowed,
-        })
-    }
-}
-
 /// Long-shoe integrals (physics.md §2): I_N (dimensionless), I_F (m) and K = cos θ1 − cos θ2.
 pub fn shoe_integrals(
     theta1: f64,
@@ -368,130 +489,7 @@ impl Clutch {
     /// Validates the parameters and derives the clutch's characteristic quantities.
     pub fn new(params: ClutchParams) -> Result<Self, ClutchError> {
         let p = &params;
-        require(
-            "shoes",
-            p.shoes as f64,
-            (2..=12).contains(&p.shoes),
-            "an integer from 2 to 12",
-        )?;
-        require("shoe_mass_kg", p.shoe_mass, p.shoe_mass > 0.0, "> 0")?;
-        require(
-            "lining_width_mm",
-            p.lining_width * 1e3,
-            p.lining_width > 0.0,
-            "> 0",
-        )?;
-        require(
-            "lining_start_deg",
-            p.lining_start.to_degrees(),
-            p.lining_start >= 0.0 && p.lining_start < PI,
-            "0 to 180, below lining_end_deg",
-        )?;
-        require(
-            "lining_end_deg",
-            p.lining_end.to_degrees(),
-            p.lining_end > p.lining_start && p.lining_end <= PI,
-            "above lining_start_deg, at most 180",
-        )?;
-        require(
-            "pin_radius_mm",
-            p.pin_radius * 1e3,
-            p.pin_radius > 0.0,
-            "> 0",
-        )?;
-        require(
-            "shoe_cm_radius_mm",
-            p.shoe_cm_radius * 1e3,
-            p.shoe_cm_radius > 0.0,
-            "> 0",
-        )?;
-        require(
-            "centrifugal_arm_mm",
-            p.centrifugal_arm * 1e3,
-            p.centrifugal_arm > 0.0,
-            "> 0",
-        )?;
-        require(
-            "spring_arm_own_mm",
-            p.spring_arm_own * 1e3,
-            p.spring_arm_own >= 0.0,
-            ">= 0",
-        )?;
-        require(
-            "spring_arm_neighbour_mm",
-            p.spring_arm_neighbour * 1e3,
-            p.spring_arm_neighbour >= 0.0,
-            ">= 0",
-        )?;
-        require(
-            "rubber_block_force_n",
-            p.rubber_block_force,
-            p.rubber_block_force >= 0.0,
-            ">= 0",
-        )?;
-        require(
-            "rubber_block_arm_mm",
-            p.rubber_block_arm * 1e3,
-            p.rubber_block_arm >= 0.0,
-            ">= 0",
-        )?;
-        require(
-            "drum_radius_mm",
-            p.drum_radius * 1e3,
-            p.drum_radius > p.pin_radius,
-            "larger than pin_radius_mm",
-        )?;
-        require(
-            "mu_dynamic",
-            p.mu_dynamic,
-            p.mu_dynamic > 0.0 && p.mu_dynamic <= 2.0,
-            "0 < μ_d ≤ 2",
-        )?;
-        require(
-            "mu_static",
-            p.mu_static,
-            p.mu_static >= p.mu_dynamic && p.mu_static <= 2.0,
-            "μ_d ≤ μ_s ≤ 2",
-        )?;
-        require(
-            "spring_preload_n",
-            p.spring_preload,
-            p.spring_preload >= 0.0,
-            ">= 0",
-        )?;
-        require(
-            "spring_pre_extension_mm",
-            p.spring_pre_extension * 1e3,
-            p.spring_pre_extension > 0.0,
-            "> 0",
-        )?;
-        if let Some(k) = p.spring_rate {
-            require("spring_rate_n_per_mm", k * 1e-3, k >= 0.0, ">= 0")?;
-        }
-        require(
-            "body_clearance_mm",
-            p.body_clearance * 1e3,
-            p.body_clearance > 0.0,
-            "> 0",
-        )?;
-        require(
-            "lining_gap_mm",
-            p.lining_gap * 1e3,
-            p.lining_gap >= 0.0 && p.lining_gap < p.body_clearance,
-            ">= 0 and smaller than body_clearance_mm",
-        )?;
-        require(
-            "geo_scale",
-            p.geo_scale,
-            p.geo_scale >= 0.5 && p.geo_scale <= 2.0,
-            "0.5 to 2",
-        )?;
-        require(
-            "body_clearance_mm",
-            p.body_clearance * 1e3,
-            p.body_clearance < p.drum_radius - p.pin_radius,
-            "smaller than drum_radius_mm − pin_radius_mm",
-        )?;
+        Self::check_ranges(p)?;
 
         let g = p.geo_scale;
         let a = p.pin_radius * g;
@@ -554,17 +552,6 @@ impl Clutch {
 
         let (linkage, extension_at_contact) = match p.spring_extension {
             SpringExtension::Linkage(link) => {
-                for (name, v) in [
-                    ("linkage.own_anchor_mm", link.own_anchor),
-                    ("linkage.neighbour_anchor_mm", link.neighbour_anchor),
-                    (
-                        "linkage.pin_to_neighbour_anchor_mm",
-                        link.pin_to_neighbour_anchor,
-                    ),
-                    ("linkage.rest_length_mm", link.rest_length),
-                ] {
-                    require(name, v * 1e3, v > 0.0, "> 0")?;
-                }
                 let ab = 2.0 * a * (PI / p.shoes as f64).sin();
                 let geo = LinkageGeometry::new(&link, ab)?;
                 // The linkage must reproduce its own rest length at φ = 0; a triangle closed on
@@ -580,15 +567,7 @@ impl Clutch {
                 let ext = geo.length(contact_rotation) - link.rest_length;
                 (Some(geo), ext)
             }
-            SpringExtension::AtContact(ext) => {
-                require(
-                    "spring_extension_at_contact_mm",
-                    ext * 1e3,
-                    ext >= 0.0,
-                    ">= 0",
-                )?;
-                (None, ext * g)
-            }
+            SpringExtension::AtContact(ext) => (None, ext * g),
         };
         let spring_force_at_contact = preload + rate * extension_at_contact;
         let m_c = p.shoe_mass * p.shoe_cm_radius * g * p.centrifugal_arm * g;
@@ -630,6 +609,167 @@ impl Clutch {
             linkage,
             params,
         })
+    }
+
+    /// Every range rule of the parameters, one at a time, in the units of the scene keys.
+    fn check_ranges(p: &ClutchParams) -> Result<(), ClutchError> {
+        use limits::{non_negative, positive};
+        limits::SHOES.check(p.shoes as f64)?;
+        limits::SHOE_MASS_KG.check(p.shoe_mass)?;
+        positive("lining_width_mm").check(m_to_mm(p.lining_width))?;
+        let (start, end) = (rad_to_deg(p.lining_start), rad_to_deg(p.lining_end));
+        limits::LINING_START_DEG.check(start)?;
+        if !(end.is_finite() && end <= limits::LINING_END_MAX_DEG) {
+            return Err(ClutchError::OutOfRange {
+                name: "lining_end_deg",
+                value: end,
+                allowed: format!(
+                    "lining_start_deg < lining_end_deg <= {}",
+                    limits::LINING_END_MAX_DEG
+                ),
+            });
+        }
+        if p.lining_end <= p.lining_start {
+            return Err(ClutchError::Relation {
+                bounds: vec![
+                    (
+                        "lining_end_deg",
+                        end,
+                        format!("above lining_start_deg = {}", fmt_num(start)),
+                    ),
+                    (
+                        "lining_start_deg",
+                        start,
+                        format!("below lining_end_deg = {}", fmt_num(end)),
+                    ),
+                ],
+            });
+        }
+        for (key, v) in [
+            ("pin_radius_mm", p.pin_radius),
+            ("shoe_cm_radius_mm", p.shoe_cm_radius),
+            ("centrifugal_arm_mm", p.centrifugal_arm),
+            ("drum_radius_mm", p.drum_radius),
+            ("spring_pre_extension_mm", p.spring_pre_extension),
+            ("body_clearance_mm", p.body_clearance),
+        ] {
+            positive(key).check(m_to_mm(v))?;
+        }
+        for (key, v) in [
+            ("spring_arm_own_mm", p.spring_arm_own),
+            ("spring_arm_neighbour_mm", p.spring_arm_neighbour),
+            ("rubber_block_arm_mm", p.rubber_block_arm),
+            ("lining_gap_mm", p.lining_gap),
+        ] {
+            non_negative(key).check(m_to_mm(v))?;
+        }
+        non_negative("rubber_block_force_n").check(p.rubber_block_force)?;
+        limits::MU_DYNAMIC.check(p.mu_dynamic)?;
+        if !(p.mu_static.is_finite() && p.mu_static <= limits::MU_MAX) {
+            return Err(ClutchError::OutOfRange {
+                name: "mu_static",
+                value: p.mu_static,
+                allowed: format!("mu_dynamic <= mu_static <= {}", limits::MU_MAX),
+            });
+        }
+        if p.mu_static < p.mu_dynamic {
+            return Err(ClutchError::Relation {
+                bounds: vec![
+                    (
+                        "mu_static",
+                        p.mu_static,
+                        format!("at least mu_dynamic = {}", fmt_num(p.mu_dynamic)),
+                    ),
+                    (
+                        "mu_dynamic",
+                        p.mu_dynamic,
+                        format!("at most mu_static = {}", fmt_num(p.mu_static)),
+                    ),
+                ],
+            });
+        }
+        limits::SPRING_PRELOAD_N.check(p.spring_preload)?;
+        if let Some(k) = p.spring_rate {
+            limits::SPRING_RATE_N_PER_MM.check(n_per_m_to_n_per_mm(k))?;
+        }
+        limits::GEO_SCALE.check(p.geo_scale)?;
+        let (r, a, x, gap) = (
+            m_to_mm(p.drum_radius),
+            m_to_mm(p.pin_radius),
+            m_to_mm(p.body_clearance),
+            m_to_mm(p.lining_gap),
+        );
+        if p.lining_gap >= p.body_clearance {
+            return Err(ClutchError::Relation {
+                bounds: vec![
+                    (
+                        "lining_gap_mm",
+                        gap,
+                        format!(">= 0 and smaller than body_clearance_mm = {}", fmt_num(x)),
+                    ),
+                    (
+                        "body_clearance_mm",
+                        x,
+                        format!("larger than lining_gap_mm = {}", fmt_num(gap)),
+                    ),
+                ],
+            });
+        }
+        if p.body_clearance >= p.drum_radius - p.pin_radius {
+            return Err(ClutchError::Relation {
+                bounds: vec![
+                    (
+                        "body_clearance_mm",
+                        x,
+                        format!(
+                            "smaller than drum_radius_mm − pin_radius_mm = {} − {} = {}",
+                            fmt_num(r),
+                            fmt_num(a),
+                            fmt_num(r - a)
+                        ),
+                    ),
+                    (
+                        "drum_radius_mm",
+                        r,
+                        format!(
+                            "larger than pin_radius_mm + body_clearance_mm = {} + {} = {}",
+                            fmt_num(a),
+                            fmt_num(x),
+                            fmt_num(a + x)
+                        ),
+                    ),
+                    (
+                        "pin_radius_mm",
+                        a,
+                        format!(
+                            "smaller than drum_radius_mm − body_clearance_mm = {} − {} = {}",
+                            fmt_num(r),
+                            fmt_num(x),
+                            fmt_num(r - x)
+                        ),
+                    ),
+                ],
+            });
+        }
+        match p.spring_extension {
+            SpringExtension::Linkage(link) => {
+                for (key, v) in [
+                    ("linkage.own_anchor_mm", link.own_anchor),
+                    ("linkage.neighbour_anchor_mm", link.neighbour_anchor),
+                    (
+                        "linkage.pin_to_neighbour_anchor_mm",
+                        link.pin_to_neighbour_anchor,
+                    ),
+                    ("linkage.rest_length_mm", link.rest_length),
+                ] {
+                    positive(key).check(m_to_mm(v))?;
+                }
+            }
+            SpringExtension::AtContact(ext) => {
+                non_negative("spring_extension_at_contact_mm").check(m_to_mm(ext))?;
+            }
+        }
+        Ok(())
     }
 
     /// The parameters this clutch was built from.

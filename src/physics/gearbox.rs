@@ -62,6 +62,18 @@ impl std::str::FromStr for Configuration {
     }
 }
 
+/// A gearbox parameter outside its range (see [`Gearbox::check`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} = {} is out of range: allowed {allowed}", crate::units::fmt_num(*value))]
+pub struct GearboxError {
+    /// The scene key.
+    pub name: &'static str,
+    /// The value.
+    pub value: f64,
+    /// What is allowed.
+    pub allowed: String,
+}
+
 /// Ratios and inertias of the two-speed gearbox. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gearbox {
@@ -84,6 +96,54 @@ impl Gearbox {
             input_inertia: 0.468,
             driven_inertia: 0.468,
         }
+    }
+
+    /// The source's scooter gearbox (physics.md §4): n1 = 9, n2 = 5, both shafts carrying
+    /// `inertia` (the source lumps the vehicle onto each, [`super::load::VehicleInertia`]).
+    pub fn scooter(inertia: f64) -> Self {
+        Gearbox {
+            first_ratio: 9.0,
+            second_ratio: 5.0,
+            input_inertia: inertia,
+            driven_inertia: inertia,
+        }
+    }
+
+    /// The range rules of the gearbox, in the units of its scene keys: 0 < n1 <= 100,
+    /// 0 < n2 < n1 (second gear is the faster one: first gear assumes Δω > 0), and
+    /// 0 < I <= 1000 kg·m².
+    pub fn check(&self) -> Result<(), GearboxError> {
+        let bad = |name, value, allowed: &str| {
+            Err(GearboxError {
+                name,
+                value,
+                allowed: allowed.to_string(),
+            })
+        };
+        let n1 = self.first_ratio;
+        if !(n1.is_finite() && n1 > 0.0 && n1 <= 100.0) {
+            return bad("first_ratio", n1, "0 < first_ratio <= 100");
+        }
+        let n2 = self.second_ratio;
+        if !(n2.is_finite() && n2 > 0.0 && n2 < n1) {
+            return bad(
+                "second_ratio",
+                n2,
+                &format!(
+                    "0 < second_ratio < first_ratio = {} (second gear is the faster one)",
+                    crate::units::fmt_num(n1)
+                ),
+            );
+        }
+        for (name, i) in [
+            ("input_inertia_kg_m2", self.input_inertia),
+            ("driven_inertia_kg_m2", self.driven_inertia),
+        ] {
+            if !(i.is_finite() && i > 0.0 && i <= 1e3) {
+                return bad(name, i, "0 < I <= 1000");
+            }
+        }
+        Ok(())
     }
 
     /// r21 = n2/n1: ω2/ω1 when the one-way clutch is locked.

@@ -1,6 +1,6 @@
 //! Input and load torques (physics.md §4): constant-torque phases or the electric-scooter drive.
 
-use crate::units::rpm_to_rad_s;
+use crate::units::{mm_to_m, rpm_to_rad_s};
 
 /// One stretch of constant input and load torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -11,6 +11,29 @@ pub struct TorquePhase {
     pub input_torque: f64,
     /// T_out, the load torque at the output, N·m.
     pub load_torque: f64,
+}
+
+impl TorquePhase {
+    /// The paper's constant-torque case (physics.md §4): T_in = 80 N·m against T_out = 30 N·m
+    /// for 8 s, then braking with T_in = 0 and T_out = 250 N·m for 8 s: an upshift, lock-up,
+    /// break-away and downshift within 16 s on Table 1's gearbox.
+    pub fn paper_case() -> Vec<TorquePhase> {
+        vec![
+            TorquePhase {
+                start: 0.0,
+                input_torque: 80.0,
+                load_torque: 30.0,
+            },
+            TorquePhase {
+                start: 8.0,
+                input_torque: 0.0,
+                load_torque: 250.0,
+            },
+        ]
+    }
+
+    /// How long [`TorquePhase::paper_case`] runs, s.
+    pub const PAPER_CASE_DURATION_S: f64 = 16.0;
 }
 
 /// A motor torque table over evenly spaced speeds, linearly interpolated, undefined above the
@@ -66,7 +89,9 @@ impl MotorMap {
         t0 + (t1 - t0) * x
     }
 
-    /// Torque at ω by plain interpolation (clamped to the table), N·m.
+    /// Torque at ω by plain interpolation (clamped to the table), N·m. The simulator holds the
+    /// segment fixed instead ([`MotorMap::torque_on_segment`]); this is the table as written.
+    #[cfg(test)]
     pub fn torque_at(&self, omega: f64) -> f64 {
         let seg = self.segment(omega);
         let x = (omega / self.spacing - seg as f64).clamp(0.0, 1.0);
@@ -96,17 +121,21 @@ pub struct Scooter {
 }
 
 impl Scooter {
+    /// How long the source runs its scooter drive, s.
+    pub const PAPER_DURATION_S: f64 = 100.0;
+
     /// The source's scooter (physics.md §4).
     pub fn paper() -> Self {
+        let body = VehicleInertia::paper();
         Scooter {
             motor: MotorMap::scooter(),
             air_density: 1.167,
             drag_area: 0.6,
             rolling_coefficient: 0.02,
-            vehicle_mass: 200.0,
+            vehicle_mass: body.vehicle_mass,
             grade: 0.0,
             gravity: 9.80665,
-            rear_wheel_radius: 0.2364,
+            rear_wheel_radius: body.rear_radius,
         }
     }
 
@@ -149,8 +178,8 @@ impl VehicleInertia {
             motor: 3e-3,
             rear_wheel: 0.2,
             front_wheel: 0.15,
-            rear_radius: 0.2364,
-            front_radius: 0.2294,
+            rear_radius: mm_to_m(236.4),
+            front_radius: mm_to_m(229.4),
             vehicle_mass: 200.0,
         }
     }

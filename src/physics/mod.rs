@@ -5,7 +5,8 @@ pub mod gearbox;
 pub mod load;
 
 pub use clutch::{
-    Clutch, ClutchError, ClutchParams, Corrections, Friction, Linkage, ShoeAction, SpringExtension,
+    Clutch, ClutchError, ClutchParams, Corrections, Friction, Linkage, ShoeAction, ShoeLoads,
+    SpringExtension, limits,
 };
-pub use gearbox::{Configuration, Gearbox};
+pub use gearbox::{Configuration, Gearbox, GearboxError};
 pub use load::{Drive, MotorMap, Scooter, TorquePhase};

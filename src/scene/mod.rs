@@ -5,20 +5,17 @@
 //! `--set key.path=value` overrides edit the parsed TOML before validation, so they are checked
 //! exactly like the file.
 
+mod clutch;
+mod drive;
+mod options;
 pub mod raw;
 
 use std::path::{Path, PathBuf};
 
-use crate::physics::clutch::SpringExtension;
-use crate::physics::load::VehicleInertia;
-use crate::physics::{
-    Clutch, ClutchError, ClutchParams, Configuration, Drive, Gearbox, Linkage, MotorMap, Scooter,
-    TorquePhase,
-};
-use crate::sim::integrator::Tolerances;
+use crate::physics::{Clutch, ClutchError, Configuration};
 use crate::sim::{FrameRate, SimOptions, System};
-use crate::units::{deg_to_rad, mm_to_m, n_per_mm_to_n_per_m, rpm_to_rad_s};
-use raw::{RawLoad, RawScene};
+use crate::units::fmt_num;
+use raw::RawScene;
 
 /// A scene that cannot be used. Displays as `file:line: key = value: what is allowed`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -61,15 +58,23 @@ pub struct RecordSettings {
     pub carrier_frame: bool,
 }
 
+impl Default for RecordSettings {
+    /// 100 frames/s, ±50 ms windows at 2 kHz around events, the shoes' swing ×20, the view
+    /// from the rotating shoe carrier.
+    fn default() -> Self {
+        RecordSettings {
+            frames: FrameRate::default(),
+            swing_exaggeration: 20.0,
+            carrier_frame: true,
+        }
+    }
+}
+
 /// A validated scene: SI units, every invariant checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// Title.
     pub name: String,
-    /// Free text from the file.
-    pub description: String,
-    /// Where it came from.
-    pub path: PathBuf,
     /// The file's text (as written, before `--set` overrides).
     pub source: String,
     /// The `--set` overrides applied, as given.
@@ -97,6 +102,10 @@ impl Scenario {
     }
 
     /// Validates scene text; `path` names it in messages.
+    ///
+    /// The file is deserialized from its own text first, so every error (a wrong type, an
+    /// unknown key or table, a missing field) has a line; then the `--set` overrides are applied
+    /// to the parsed table, and an error that only appears with them is blamed on the override.
     pub fn parse(path: &Path, source: &str, overrides: &[String]) -> Result<Scenario, SceneError> {
         let err = |key: Option<String>, line: Option<usize>, message: String| SceneError {
             file: path.to_owned(),
@@ -108,24 +117,54 @@ impl Scenario {
             let line = e.span().map(|s| line_of(source, s.start));
             err(None, line, format!("invalid TOML: {}", e.message()))
         })?;
-        for o in overrides {
-            apply_override(&mut table, o)
-                .map_err(|m| err(Some(o.clone()), None, format!("--set: {m}")))?;
-        }
-        let raw: RawScene =
-            toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| {
-                    let message = with_suggestion(e.message());
-                    let key = unknown_key(e.message());
-                    let line = key.as_deref().and_then(|k| find_key_line(source, None, k));
-                    err(None, line, message)
-                })?;
         let set_keys: Vec<&str> = overrides
             .iter()
             .filter_map(|o| o.split_once('=').map(|(k, _)| k.trim()))
             .collect();
-        validate(raw, path, source, &set_keys, overrides)
+        let from_file = toml::from_str::<RawScene>(source);
+        if let Err(e) = &from_file {
+            let line = e.span().map(|s| line_of(source, s.start));
+            let key = line.and_then(|l| key_at_line(source, l));
+            // An override of this key may be what fixes it: then the second pass decides.
+            let overridden = key.as_deref().is_some_and(|k| {
+                set_keys.iter().any(|s| {
+                    *s == k || s.starts_with(&format!("{k}.")) || k.starts_with(&format!("{s}."))
+                })
+            });
+            if !overridden {
+                let mut message = humanize(e.message(), line.map(|l| is_header(source, l)));
+                if let Some(allowed) = key.as_deref().and_then(allowed_for) {
+                    message += &format!(": allowed {allowed}");
+                }
+                return Err(err(key, line, message));
+            }
+        }
+        let raw = if overrides.is_empty() {
+            from_file.map_err(|e| err(None, None, humanize(e.message(), None)))?
+        } else {
+            for o in overrides {
+                apply_override(&mut table, o).map_err(|m| {
+                    let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k.trim());
+                    err(Some(key.to_string()), None, format!("{m} (set with --set)"))
+                })?;
+            }
+            toml::Value::Table(table)
+                .try_into::<RawScene>()
+                .map_err(|e| {
+                    let key = set_keys.last().map(|k| k.to_string());
+                    err(
+                        key,
+                        None,
+                        format!("{} (set with --set)", humanize(e.message(), None)),
+                    )
+                })?
+        };
+        let ck = Checker {
+            path,
+            source,
+            set_keys: &set_keys,
+        };
+        validate(raw, &ck, overrides)
     }
 
     /// The system of this scene with another design point: nominal preload (N), shoe mass (kg),
@@ -160,6 +199,9 @@ fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), String> {
         .split_once('=')
         .ok_or_else(|| "expected key.path=value".to_string())?;
     let value_text = value.trim();
+    if value_text.is_empty() {
+        return Err(format!("no value: give one, e.g. {}=0.12", key.trim()));
+    }
     let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value_text}")) {
         Ok(mut t) => t
             .remove("v")
@@ -254,7 +296,166 @@ fn unknown_key(message: &str) -> Option<String> {
     Some(rest.split('`').next()?.to_string())
 }
 
-/// Adds "did you mean `x`?" to serde's unknown-field message.
+/// The line of the `[table]` (or `[[table]]`) header.
+fn find_table_line(source: &str, table: &str) -> Option<usize> {
+    // `load.phases.0` is the first `[[load.phases]]`.
+    let (name, index) = match table.rsplit_once('.') {
+        Some((t, i)) if i.parse::<usize>().is_ok() => (t, i.parse::<usize>().ok()),
+        _ => (table, None),
+    };
+    let mut seen = 0;
+    for (i, line) in source.lines().enumerate() {
+        let l = line.trim();
+        let Some(h) = l.strip_prefix('[') else {
+            continue;
+        };
+        let h = h.trim_start_matches('[').trim_end_matches(']').trim();
+        if h == name {
+            if index.is_none_or(|k| k == seen) {
+                return Some(i + 1);
+            }
+            seen += 1;
+        }
+    }
+    None
+}
+
+/// Whether line `n` (1-based) is a table header.
+fn is_header(source: &str, n: usize) -> bool {
+    source
+        .lines()
+        .nth(n - 1)
+        .is_some_and(|l| l.trim_start().starts_with('['))
+}
+
+/// The dotted key written on line `n` (1-based): `table.key` for `key = ...`, the table's own
+/// name for a header; arrays of tables are indexed (`load.phases.1.duration_s`).
+fn key_at_line(source: &str, n: usize) -> Option<String> {
+    let mut current = String::new();
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    for (i, line) in source.lines().enumerate().take(n) {
+        let l = line.trim();
+        if let Some(h) = l.strip_prefix('[') {
+            let array = h.starts_with('[');
+            let name = h
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string();
+            current = if array {
+                let k = counts.entry(name.clone()).or_insert(0);
+                *k += 1;
+                format!("{name}.{}", *k - 1)
+            } else {
+                name
+            };
+            if i + 1 == n {
+                return Some(current);
+            }
+            continue;
+        }
+        if i + 1 == n {
+            let (k, _) = l.split_once('=')?;
+            let k = k.trim().trim_matches('"');
+            return Some(if current.is_empty() {
+                k.to_string()
+            } else {
+                format!("{current}.{k}")
+            });
+        }
+    }
+    None
+}
+
+/// The range of a key whose rule is a plain [`limits::Limit`], to say with a type error.
+fn allowed_for(dotted: &str) -> Option<String> {
+    use crate::physics::limits;
+    let limit = match dotted.strip_prefix("clutch.")? {
+        "shoes" => return Some("an integer from 2 to 12".into()),
+        "shoe_mass_kg" => limits::SHOE_MASS_KG,
+        "spring_preload_n" => limits::SPRING_PRELOAD_N,
+        "spring_rate_n_per_mm" => limits::SPRING_RATE_N_PER_MM,
+        "geo_scale" => limits::GEO_SCALE,
+        "mu_dynamic" => limits::MU_DYNAMIC,
+        _ => return None,
+    };
+    Some(limit.allowed())
+}
+
+/// serde's message in a person's words, with a "did you mean" where a known key is near.
+/// `header` says whether the error sits on a `[table]` header line.
+fn humanize(message: &str, header: Option<bool>) -> String {
+    let m = message.trim();
+    if let Some(bad) = unknown_key(m) {
+        let suggested = with_suggestion(m);
+        let hint = suggested
+            .strip_prefix(m)
+            .map(str::trim)
+            .filter(|h| !h.is_empty())
+            .map(|h| format!(" {h}"))
+            .unwrap_or_default();
+        let expected: Vec<&str> = m
+            .split_once("expected")
+            .map(|(_, list)| list.split('`').skip(1).step_by(2).collect())
+            .unwrap_or_default();
+        let known = if expected.is_empty() || !hint.is_empty() {
+            String::new()
+        } else {
+            format!("; known here: {}", expected.join(", "))
+        };
+        return if header == Some(true) {
+            format!(
+                "unknown table [{bad}]{}{known}",
+                hint.replace("did you mean `", "did you mean [")
+                    .replace("`?", "]?")
+            )
+        } else {
+            format!("unknown key `{bad}`{hint}{known}")
+        };
+    }
+    if let Some(rest) = m.strip_prefix("invalid type: ") {
+        let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, ""));
+        // "floating point `4.5`", "string \"0.1\"", "integer `3`"
+        let value = match found.split_once('`') {
+            Some((_, v)) => v.trim_end_matches('`'),
+            None => found.split_once(' ').map_or(found, |(_, v)| v),
+        };
+        let want = match expected {
+            "i64" | "u32" | "usize" | "u64" => "a whole number",
+            "f64" => "a number",
+            "a boolean" | "bool" => "true or false",
+            "a string" | "string" => "text in quotes",
+            "a sequence" => "a list [..]",
+            other => other,
+        };
+        if found.starts_with("string") && want == "a number" {
+            return format!("{value} is text: write the number without quotes");
+        }
+        return format!("{value} is not {want}");
+    }
+    if let Some(rest) = m.strip_prefix("unknown variant `") {
+        let (bad, expected) = rest.split_once('`').unwrap_or((rest, ""));
+        let list: Vec<String> = expected
+            .split('`')
+            .skip(1)
+            .step_by(2)
+            .map(|v| format!("\"{v}\""))
+            .collect();
+        return format!(
+            "\"{bad}\" is not a known kind: allowed {}",
+            list.join(" or ")
+        );
+    }
+    if let Some(rest) = m.strip_prefix("missing field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        return format!("needs the key `{field}`");
+    }
+    m.to_string()
+}
+
+/// Adds "(did you mean `x`?)" to serde's unknown-field message.
 fn with_suggestion(message: &str) -> String {
     let Some(bad) = unknown_key(message) else {
         return message.to_string();
@@ -291,24 +492,42 @@ fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-struct Checker<'a> {
+/// Maps a table and key to the scene file's line, and a rule's failure to a [`SceneError`].
+pub(super) struct Checker<'a> {
     path: &'a Path,
     source: &'a str,
     set_keys: &'a [&'a str],
 }
 
 impl Checker<'_> {
-    fn error(&self, table: &str, key: &str, message: String) -> SceneError {
-        let dotted = if table.is_empty() {
+    fn dotted(table: &str, key: &str) -> String {
+        if table.is_empty() {
             key.to_string()
         } else {
             format!("{table}.{key}")
-        };
-        let from_cli = self.set_keys.contains(&dotted.as_str());
+        }
+    }
+
+    /// Whether `table.key` was set with `--set`.
+    fn set_on_cli(&self, dotted: &str) -> bool {
+        self.set_keys.contains(&dotted)
+    }
+
+    /// Whether `table.key` is written in the file.
+    fn in_file(&self, table: &str, key: &str) -> bool {
+        find_key_line(self.source, (!table.is_empty()).then_some(table), key).is_some()
+    }
+
+    /// The error for `table.key`: on the key's line (or its table's header) unless the value
+    /// came from `--set`, which the message then says.
+    pub(super) fn error(&self, table: &str, key: &str, message: String) -> SceneError {
+        let dotted = Self::dotted(table, key);
+        let from_cli = self.set_on_cli(&dotted);
         let line = if from_cli {
             None
         } else {
             find_key_line(self.source, (!table.is_empty()).then_some(table), key)
+                .or_else(|| find_table_line(self.source, table))
         };
         let message = if from_cli {
             format!("{message} (set with --set)")
@@ -323,640 +542,121 @@ impl Checker<'_> {
         }
     }
 
-    /// A value with a default, checked against a range.
-    fn num(
+    /// "V is out of range: allowed ALLOWED", V printed as a person typed it.
+    pub(super) fn out_of_range(&self, value: f64, allowed: &str) -> String {
+        format!("{} is out of range: allowed {allowed}", fmt_num(value))
+    }
+
+    /// Checks a final value (given or default) against a rule that lives in the scene layer.
+    pub(super) fn check(
         &self,
         table: &str,
         key: &str,
-        value: Option<f64>,
-        default: f64,
+        v: f64,
         ok: impl Fn(f64) -> bool,
         allowed: &str,
     ) -> Result<f64, SceneError> {
-        let v = value.unwrap_or(default);
         if v.is_finite() && ok(v) {
             Ok(v)
         } else {
-            Err(self.error(
-                table,
-                key,
-                format!("{v} is out of range: allowed {allowed}"),
-            ))
+            Err(self.error(table, key, self.out_of_range(v, allowed)))
+        }
+    }
+
+    /// Checks a value the scene gives, if it gives one (the defaults are the constructors').
+    pub(super) fn given(
+        &self,
+        table: &str,
+        key: &str,
+        v: Option<f64>,
+        ok: &dyn Fn(f64) -> bool,
+        allowed: &str,
+    ) -> Result<Option<f64>, SceneError> {
+        v.map(|v| self.check(table, key, v, ok, allowed))
+            .transpose()
+    }
+
+    /// Maps an error of [`Clutch::new`] to the key it concerns. For a rule between keys, the
+    /// key the user changed is blamed: one set with `--set`, else one written in the file.
+    pub(super) fn clutch_error(&self, e: ClutchError) -> SceneError {
+        let table_key = |name: &str| match name.split_once('.') {
+            Some((sub, k)) => (format!("clutch.{sub}"), k.to_string()),
+            None => ("clutch".to_string(), name.to_string()),
+        };
+        match e {
+            ClutchError::OutOfRange {
+                name,
+                value,
+                allowed,
+            } => {
+                let (table, key) = table_key(name);
+                self.error(&table, &key, self.out_of_range(value, &allowed))
+            }
+            ClutchError::Relation { bounds } => {
+                let pick = bounds
+                    .iter()
+                    .find(|(name, ..)| {
+                        let (t, k) = table_key(name);
+                        self.set_on_cli(&Self::dotted(&t, &k))
+                    })
+                    .or_else(|| {
+                        bounds.iter().find(|(name, ..)| {
+                            let (t, k) = table_key(name);
+                            self.in_file(&t, &k)
+                        })
+                    })
+                    .or(bounds.first());
+                match pick {
+                    Some((name, value, allowed)) => {
+                        let (table, key) = table_key(name);
+                        self.error(&table, &key, self.out_of_range(*value, allowed))
+                    }
+                    None => SceneError {
+                        file: self.path.to_owned(),
+                        key: Some("clutch".into()),
+                        line: find_table_line(self.source, "clutch"),
+                        message: "parameters that do not fit together".into(),
+                    },
+                }
+            }
+            other => SceneError {
+                file: self.path.to_owned(),
+                key: Some("clutch".into()),
+                line: find_table_line(self.source, "clutch"),
+                message: other.to_string(),
+            },
         }
     }
 }
 
-fn validate(
-    raw: RawScene,
-    path: &Path,
-    source: &str,
-    set_keys: &[&str],
-    overrides: &[String],
-) -> Result<Scenario, SceneError> {
-    let ck = Checker {
-        path,
-        source,
-        set_keys,
-    };
-    let pos = |x: f64| x > 0.0;
-    let nonneg = |x: f64| x >= 0.0;
-    let d = ClutchParams::paper();
-    let c = &raw.clutch;
-    let t = "clutch";
-    let shoes = c.shoes.unwrap_or(3);
-    if !(2..=12).contains(&shoes) {
-        return Err(ck.error(
-            t,
-            "shoes",
-            format!("{shoes} is out of range: allowed an integer from 2 to 12"),
-        ));
-    }
-    let link = c.linkage.clone().unwrap_or_default();
-    let dl = Linkage::paper();
-    let lt = "clutch.linkage";
-    if c.spring_extension_at_contact_mm.is_some() && c.linkage.is_some() {
-        return Err(ck.error(
-            t,
-            "spring_extension_at_contact_mm",
-            "replaces the linkage: give it or a [clutch.linkage] table, not both".into(),
-        ));
-    }
-    let spring_extension = match c.spring_extension_at_contact_mm {
-        Some(ext) => SpringExtension::AtContact(mm_to_m(ck.num(
-            t,
-            "spring_extension_at_contact_mm",
-            Some(ext),
-            0.0,
-            nonneg,
-            ">= 0",
-        )?)),
-        None => SpringExtension::Linkage(Linkage {
-            own_anchor: mm_to_m(ck.num(
-                lt,
-                "own_anchor_mm",
-                link.own_anchor_mm,
-                dl.own_anchor * 1e3,
-                pos,
-                "> 0",
-            )?),
-            neighbour_anchor: mm_to_m(ck.num(
-                lt,
-                "neighbour_anchor_mm",
-                link.neighbour_anchor_mm,
-                dl.neighbour_anchor * 1e3,
-                pos,
-                "> 0",
-            )?),
-            pin_to_neighbour_anchor: mm_to_m(ck.num(
-                lt,
-                "pin_to_neighbour_anchor_mm",
-                link.pin_to_neighbour_anchor_mm,
-                dl.pin_to_neighbour_anchor * 1e3,
-                pos,
-                "> 0",
-            )?),
-            rest_length: mm_to_m(ck.num(
-                lt,
-                "rest_length_mm",
-                link.rest_length_mm,
-                dl.rest_length * 1e3,
-                pos,
-                "> 0",
-            )?),
-        }),
-    };
-    let mu_dynamic = ck.num(
-        t,
-        "mu_dynamic",
-        c.mu_dynamic,
-        d.mu_dynamic,
-        |x| x > 0.0 && x <= 2.0,
-        "0 < mu_dynamic <= 2",
-    )?;
-    let mu_static = ck.num(
-        t,
-        "mu_static",
-        c.mu_static,
-        d.mu_static,
-        |x| x >= mu_dynamic && x <= 2.0,
-        "mu_dynamic <= mu_static <= 2",
-    )?;
-    let start = ck.num(
-        t,
-        "lining_start_deg",
-        c.lining_start_deg,
-        33.0,
-        |x| (0.0..180.0).contains(&x),
-        "0 <= lining_start_deg < 180",
-    )?;
-    let end = ck.num(
-        t,
-        "lining_end_deg",
-        c.lining_end_deg,
-        93.0,
-        |x| x > start && x <= 180.0,
-        "lining_start_deg < lining_end_deg <= 180",
-    )?;
-    let params = ClutchParams {
-        shoes: shoes as u32,
-        shoe_mass: ck.num(
-            t,
-            "shoe_mass_kg",
-            c.shoe_mass_kg,
-            d.shoe_mass,
-            |x| x > 0.0 && x <= 10.0,
-            "0 < shoe_mass_kg <= 10",
-        )?,
-        lining_width: mm_to_m(ck.num(t, "lining_width_mm", c.lining_width_mm, 23.0, pos, "> 0")?),
-        lining_start: deg_to_rad(start),
-        lining_end: deg_to_rad(end),
-        pin_radius: mm_to_m(ck.num(t, "pin_radius_mm", c.pin_radius_mm, 46.0, pos, "> 0")?),
-        shoe_cm_radius: mm_to_m(ck.num(
-            t,
-            "shoe_cm_radius_mm",
-            c.shoe_cm_radius_mm,
-            46.696,
-            pos,
-            "> 0",
-        )?),
-        centrifugal_arm: mm_to_m(ck.num(
-            t,
-            "centrifugal_arm_mm",
-            c.centrifugal_arm_mm,
-            39.516,
-            pos,
-            "> 0",
-        )?),
-        spring_arm_own: mm_to_m(ck.num(
-            t,
-            "spring_arm_own_mm",
-            c.spring_arm_own_mm,
-            50.655,
-            nonneg,
-            ">= 0",
-        )?),
-        spring_arm_neighbour: mm_to_m(ck.num(
-            t,
-            "spring_arm_neighbour_mm",
-            c.spring_arm_neighbour_mm,
-            0.887,
-            nonneg,
-            ">= 0",
-        )?),
-        rubber_block_force: ck.num(
-            t,
-            "rubber_block_force_n",
-            c.rubber_block_force_n,
-            d.rubber_block_force,
-            nonneg,
-            ">= 0",
-        )?,
-        rubber_block_arm: mm_to_m(ck.num(
-            t,
-            "rubber_block_arm_mm",
-            c.rubber_block_arm_mm,
-            55.0,
-            nonneg,
-            ">= 0",
-        )?),
-        drum_radius: mm_to_m(ck.num(t, "drum_radius_mm", c.drum_radius_mm, 72.5, pos, "> 0")?),
-        mu_static,
-        mu_dynamic,
-        spring_preload: ck.num(
-            t,
-            "spring_preload_n",
-            c.spring_preload_n,
-            d.spring_preload,
-            |x| (0.0..=1e5).contains(&x),
-            "0 to 100000",
-        )?,
-        spring_rate: c
-            .spring_rate_n_per_mm
-            .map(|k| {
-                ck.num(
-                    t,
-                    "spring_rate_n_per_mm",
-                    Some(k),
-                    0.0,
-                    |x| (0.0..=1e5).contains(&x),
-                    "0 to 100000",
-                )
-            })
-            .transpose()?
-            .map(n_per_mm_to_n_per_m),
-        spring_pre_extension: mm_to_m(ck.num(
-            t,
-            "spring_pre_extension_mm",
-            c.spring_pre_extension_mm,
-            4.5,
-            pos,
-            "> 0",
-        )?),
-        body_clearance: mm_to_m(ck.num(
-            t,
-            "body_clearance_mm",
-            c.body_clearance_mm,
-            4.5,
-            pos,
-            "> 0",
-        )?),
-        lining_gap: mm_to_m(ck.num(t, "lining_gap_mm", c.lining_gap_mm, 0.5, nonneg, ">= 0")?),
-        geo_scale: ck.num(
-            t,
-            "geo_scale",
-            c.geo_scale,
-            1.0,
-            |x| (0.5..=2.0).contains(&x),
-            "0.5 to 2",
-        )?,
-        spring_extension,
-        corrections: c.corrections.unwrap_or_default(),
-    };
-    let clutch = Clutch::new(params).map_err(|e| match &e {
-        ClutchError::OutOfRange {
-            name,
-            value,
-            allowed,
-        } => {
-            let (table, key) = match name.split_once('.') {
-                Some((sub, k)) => (format!("clutch.{sub}"), k.to_string()),
-                None => ("clutch".to_string(), name.to_string()),
-            };
-            ck.error(
-                &table,
-                &key,
-                format!("{value} is out of range: allowed {allowed}"),
-            )
-        }
-        _ => SceneError {
-            file: path.to_owned(),
-            key: Some("clutch".into()),
-            line: None,
-            message: e.to_string(),
-        },
-    })?;
-
-    // Gearbox and load.
-    let g = &raw.gearbox;
-    let gt = "gearbox";
-    let config: Configuration = match &g.configuration {
-        None => Configuration::A,
-        Some(s) => s
-            .parse()
-            .map_err(|m: String| ck.error(gt, "configuration", m))?,
-    };
-    let scooter = matches!(raw.load, Some(RawLoad::Scooter(_)));
-    let paper = Gearbox::paper();
-    let (n1_default, n2_default) = if scooter {
-        (9.0, 5.0)
-    } else {
-        (paper.first_ratio, paper.second_ratio)
-    };
-    let first_ratio = ck.num(
-        gt,
-        "first_ratio",
-        g.first_ratio,
-        n1_default,
-        |x| x > 0.0 && x <= 100.0,
-        "0 < first_ratio <= 100",
-    )?;
-    let second_ratio = ck.num(
-        gt,
-        "second_ratio",
-        g.second_ratio,
-        n2_default,
-        |x| x > 0.0 && x < first_ratio,
-        "0 < second_ratio < first_ratio (second gear is the faster one)",
-    )?;
-
-    let lo = "load";
-    let (drive, default_inertia, default_duration) = match raw.load {
-        None => {
-            let phases = paper_phases();
-            (Drive::Phases(phases), paper.input_inertia, 16.0)
-        }
-        Some(RawLoad::Phases { phases }) => {
-            if phases.is_empty() {
-                return Err(ck.error(
-                    lo,
-                    "phases",
-                    "needs at least one [[load.phases]] entry".into(),
-                ));
-            }
-            let mut start = 0.0;
-            let mut out = Vec::new();
-            for (i, p) in phases.iter().enumerate() {
-                let table = format!("load.phases.{i}");
-                let dur = ck.num(&table, "duration_s", Some(p.duration_s), 0.0, pos, "> 0")?;
-                let input_torque = ck.num(
-                    &table,
-                    "input_torque_nm",
-                    Some(p.input_torque_nm),
-                    0.0,
-                    |x| x.abs() <= 1e5,
-                    "-100000 to 100000",
-                )?;
-                let load_torque = ck.num(
-                    &table,
-                    "load_torque_nm",
-                    Some(p.load_torque_nm),
-                    0.0,
-                    |x| (0.0..=1e5).contains(&x),
-                    "0 to 100000 (a load resists)",
-                )?;
-                out.push(TorquePhase {
-                    start,
-                    input_torque,
-                    load_torque,
-                });
-                start += dur;
-            }
-            (Drive::Phases(out), paper.input_inertia, start)
-        }
-        Some(RawLoad::Scooter(sc)) => {
-            let raw::RawScooter {
-                motor_speed_step_rpm,
-                motor_torque_nm,
-                air_density_kg_m3,
-                drag_area_m2,
-                rolling_coefficient,
-                vehicle_mass_kg,
-                grade_deg,
-                gravity_m_s2,
-                rear_wheel_radius_mm,
-                front_wheel_radius_mm,
-                input_shaft_inertia_kg_m2,
-                motor_inertia_kg_m2,
-                rear_wheel_inertia_kg_m2,
-                front_wheel_inertia_kg_m2,
-            } = *sc;
-            let s = Scooter::paper();
-            let step = ck.num(
-                lo,
-                "motor_speed_step_rpm",
-                motor_speed_step_rpm,
-                100.0,
-                pos,
-                "> 0",
-            )?;
-            let torque = motor_torque_nm.unwrap_or_else(|| MotorMap::scooter().torque);
-            if torque.len() < 2 || torque.iter().any(|x| !x.is_finite() || *x < 0.0) {
-                return Err(ck.error(
-                    lo,
-                    "motor_torque_nm",
-                    "needs at least 2 finite, non-negative torques".into(),
-                ));
-            }
-            let mass = ck.num(
-                lo,
-                "vehicle_mass_kg",
-                vehicle_mass_kg,
-                s.vehicle_mass,
-                pos,
-                "> 0",
-            )?;
-            let rear = mm_to_m(ck.num(
-                lo,
-                "rear_wheel_radius_mm",
-                rear_wheel_radius_mm,
-                236.4,
-                pos,
-                "> 0",
-            )?);
-            let front = mm_to_m(ck.num(
-                lo,
-                "front_wheel_radius_mm",
-                front_wheel_radius_mm,
-                229.4,
-                pos,
-                "> 0",
-            )?);
-            let inertia = VehicleInertia {
-                input_shaft: ck.num(
-                    lo,
-                    "input_shaft_inertia_kg_m2",
-                    input_shaft_inertia_kg_m2,
-                    3.413e-3,
-                    nonneg,
-                    ">= 0",
-                )?,
-                motor: ck.num(
-                    lo,
-                    "motor_inertia_kg_m2",
-                    motor_inertia_kg_m2,
-                    3e-3,
-                    nonneg,
-                    ">= 0",
-                )?,
-                rear_wheel: ck.num(
-                    lo,
-                    "rear_wheel_inertia_kg_m2",
-                    rear_wheel_inertia_kg_m2,
-                    0.2,
-                    nonneg,
-                    ">= 0",
-                )?,
-                front_wheel: ck.num(
-                    lo,
-                    "front_wheel_inertia_kg_m2",
-                    front_wheel_inertia_kg_m2,
-                    0.15,
-                    nonneg,
-                    ">= 0",
-                )?,
-                rear_radius: rear,
-                front_radius: front,
-                vehicle_mass: mass,
-            }
-            .shaft_inertia(second_ratio);
-            let scooter = Scooter {
-                motor: MotorMap {
-                    spacing: rpm_to_rad_s(step),
-                    torque,
-                },
-                air_density: ck.num(
-                    lo,
-                    "air_density_kg_m3",
-                    air_density_kg_m3,
-                    s.air_density,
-                    nonneg,
-                    ">= 0",
-                )?,
-                drag_area: ck.num(
-                    lo,
-                    "drag_area_m2",
-                    drag_area_m2,
-                    s.drag_area,
-                    nonneg,
-                    ">= 0",
-                )?,
-                rolling_coefficient: ck.num(
-                    lo,
-                    "rolling_coefficient",
-                    rolling_coefficient,
-                    s.rolling_coefficient,
-                    |x| (0.0..=1.0).contains(&x),
-                    "0 to 1",
-                )?,
-                vehicle_mass: mass,
-                grade: deg_to_rad(ck.num(
-                    lo,
-                    "grade_deg",
-                    grade_deg,
-                    0.0,
-                    |x| x.abs() < 45.0,
-                    "-45 < grade_deg < 45",
-                )?),
-                gravity: ck.num(lo, "gravity_m_s2", gravity_m_s2, s.gravity, nonneg, ">= 0")?,
-                rear_wheel_radius: rear,
-            };
-            (Drive::Scooter(scooter), inertia, 100.0)
-        }
-    };
-    let gearbox = Gearbox {
-        first_ratio,
-        second_ratio,
-        input_inertia: ck.num(
-            gt,
-            "input_inertia_kg_m2",
-            g.input_inertia_kg_m2,
-            default_inertia,
-            |x| x > 0.0 && x <= 1e3,
-            "0 < I <= 1000",
-        )?,
-        driven_inertia: ck.num(
-            gt,
-            "driven_inertia_kg_m2",
-            g.driven_inertia_kg_m2,
-            default_inertia,
-            |x| x > 0.0 && x <= 1e3,
-            "0 < I <= 1000",
-        )?,
-    };
-
-    let s = &raw.sim;
-    let st = "sim";
-    let duration = ck.num(
-        st,
-        "duration_s",
-        s.duration_s,
-        default_duration,
-        |x| x > 0.0 && x <= 1e5,
-        "0 < duration_s <= 100000",
-    )?;
-    let tolerances = Tolerances {
-        rtol: ck.num(
-            st,
-            "relative_tolerance",
-            s.relative_tolerance,
-            1e-9,
-            |x| (1e-14..=1e-3).contains(&x),
-            "1e-14 to 1e-3",
-        )?,
-        atol: ck.num(
-            st,
-            "absolute_tolerance",
-            s.absolute_tolerance,
-            1e-9,
-            |x| (1e-14..=1e-3).contains(&x),
-            "1e-14 to 1e-3",
-        )?,
-        max_step: ck.num(st, "max_step_s", s.max_step_s, 1.0, pos, "> 0")?,
-    };
-    let r = &raw.record;
-    let rt = "record";
-    let rate_hz = ck.num(
-        rt,
-        "rate_hz",
-        r.rate_hz,
-        100.0,
-        |x| x > 0.0 && x <= 1e4,
-        "0 < rate_hz <= 10000",
-    )?;
-    let frames = FrameRate {
-        rate_hz,
-        event_window_s: ck.num(
-            rt,
-            "event_window_s",
-            r.event_window_s,
-            0.05,
-            |x| (0.0..=10.0).contains(&x),
-            "0 to 10",
-        )?,
-        event_rate_hz: ck.num(
-            rt,
-            "event_rate_hz",
-            r.event_rate_hz,
-            2000.0,
-            |x| x >= rate_hz && x <= 1e5,
-            "rate_hz to 100000",
-        )?,
-    };
-    let record = RecordSettings {
-        frames,
-        swing_exaggeration: ck.num(
-            rt,
-            "swing_exaggeration",
-            r.swing_exaggeration,
-            20.0,
-            |x| (1.0..=100.0).contains(&x),
-            "1 to 100",
-        )?,
-        carrier_frame: match r.view_frame.as_deref() {
-            None | Some("carrier") => true,
-            Some("ground") => false,
-            Some(other) => {
-                return Err(ck.error(
-                    rt,
-                    "view_frame",
-                    format!("{other:?}: allowed \"carrier\" or \"ground\""),
-                ));
-            }
-        },
-    };
+fn validate(raw: RawScene, ck: &Checker, overrides: &[String]) -> Result<Scenario, SceneError> {
+    let clutch = clutch::clutch(&raw.clutch, ck)?;
+    let d = drive::drive(&raw.gearbox, raw.load.as_ref(), ck)?;
+    let sim = options::sim(&raw.sim, d.duration, ck)?;
+    let record = options::record(&raw.record, ck)?;
     let name = raw.name.unwrap_or_else(|| {
-        path.file_stem()
+        ck.path
+            .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "scene".into())
     });
     Ok(Scenario {
         name,
-        description: raw.description.unwrap_or_default(),
-        path: path.to_owned(),
-        source: source.to_string(),
+        source: ck.source.to_string(),
         overrides: overrides.to_vec(),
         spring_rate_fixed: raw.clutch.spring_rate_n_per_mm.is_some(),
         system: System {
             clutch,
-            config,
-            gearbox,
-            drive,
+            config: d.config,
+            gearbox: d.gearbox,
+            drive: d.drive,
         },
         sim: SimOptions {
-            duration,
-            tolerances,
-            stop_at_full_engagement: false,
-            frames,
+            frames: record.frames,
+            ..sim
         },
         record,
     })
-}
-
-/// The paper's constant-torque case: T_in = 80 N·m, T_out = 30 N·m for 8 s, then braking with
-/// T_in = 0, T_out = 250 N·m for 8 s.
-pub fn paper_phases() -> Vec<TorquePhase> {
-    vec![
-        TorquePhase {
-            start: 0.0,
-            input_torque: 80.0,
-            load_torque: 30.0,
-        },
-        TorquePhase {
-            start: 8.0,
-            input_torque: 0.0,
-            load_torque: 250.0,
-        },
-    ]
 }
 
 #[cfg(test)]

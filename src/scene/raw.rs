@@ -86,7 +86,10 @@ pub struct RawGearbox {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)]
 pub enum RawLoad {
-    Phases { phases: Vec<RawPhase> },
+    Phases {
+        #[serde(default)]
+        phases: Vec<RawPhase>,
+    },
     Scooter(Box<RawScooter>),
 }
 

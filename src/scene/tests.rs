@@ -1,4 +1,5 @@
 use super::*;
+use crate::physics::Gearbox;
 
 fn parse(text: &str) -> Result<Scenario, SceneError> {
     Scenario::parse(Path::new("test.toml"), text, &[])

@@ -1,0 +1,205 @@
+//! `[gearbox]` and `[load]`: the configuration, the gearbox and what drives and loads it. The
+//! defaults are the physics constructors' ([`Gearbox::paper`], [`Gearbox::scooter`],
+//! [`TorquePhase::paper_case`], [`Scooter::paper`], [`VehicleInertia::paper`]); the gearbox's
+//! range rules are [`Gearbox::check`]; the load's live here, once.
+
+use super::raw::{RawGearbox, RawLoad, RawPhase, RawScooter};
+use super::{Checker, SceneError};
+use crate::physics::load::VehicleInertia;
+use crate::physics::{Configuration, Drive, Gearbox, MotorMap, Scooter, TorquePhase};
+use crate::units::{deg_to_rad, mm_to_m, rpm_to_rad_s};
+
+/// What `[gearbox]` and `[load]` give.
+pub(super) struct DriveTables {
+    pub config: Configuration,
+    pub gearbox: Gearbox,
+    pub drive: Drive,
+    /// The drive's own duration, s: the default of `sim.duration_s`.
+    pub duration: f64,
+}
+
+const LOAD: &str = "load";
+
+pub(super) fn drive(
+    g: &RawGearbox,
+    load: Option<&RawLoad>,
+    ck: &Checker,
+) -> Result<DriveTables, SceneError> {
+    let config = match &g.configuration {
+        None => Configuration::default(),
+        Some(s) => s
+            .parse()
+            .map_err(|m: String| ck.error("gearbox", "configuration", m))?,
+    };
+    let mut gearbox = match load {
+        Some(RawLoad::Scooter(_)) => Gearbox::scooter(f64::NAN),
+        _ => Gearbox::paper(),
+    };
+    if let Some(n1) = g.first_ratio {
+        gearbox.first_ratio = n1;
+    }
+    if let Some(n2) = g.second_ratio {
+        gearbox.second_ratio = n2;
+    }
+    let (drive, duration) = match load {
+        None => (
+            Drive::Phases(TorquePhase::paper_case()),
+            TorquePhase::PAPER_CASE_DURATION_S,
+        ),
+        Some(RawLoad::Phases { phases }) => phases_of(phases, ck)?,
+        Some(RawLoad::Scooter(sc)) => {
+            let (scooter, inertia) = scooter_of(sc, gearbox.second_ratio, ck)?;
+            gearbox.input_inertia = inertia;
+            gearbox.driven_inertia = inertia;
+            (Drive::Scooter(scooter), Scooter::PAPER_DURATION_S)
+        }
+    };
+    if let Some(i) = g.input_inertia_kg_m2 {
+        gearbox.input_inertia = i;
+    }
+    if let Some(i) = g.driven_inertia_kg_m2 {
+        gearbox.driven_inertia = i;
+    }
+    gearbox
+        .check()
+        .map_err(|e| ck.error("gearbox", e.name, ck.out_of_range(e.value, &e.allowed)))?;
+    Ok(DriveTables {
+        config,
+        gearbox,
+        drive,
+        duration,
+    })
+}
+
+fn phases_of(phases: &[RawPhase], ck: &Checker) -> Result<(Drive, f64), SceneError> {
+    if phases.is_empty() {
+        return Err(ck.error(
+            LOAD,
+            "phases",
+            "needs at least one [[load.phases]] entry with duration_s, input_torque_nm and load_torque_nm".into(),
+        ));
+    }
+    let mut start = 0.0;
+    let mut out = Vec::new();
+    for (i, p) in phases.iter().enumerate() {
+        let table = format!("load.phases.{i}");
+        let dur = ck.check(&table, "duration_s", p.duration_s, |x| x > 0.0, "> 0")?;
+        let input_torque = ck.check(
+            &table,
+            "input_torque_nm",
+            p.input_torque_nm,
+            |x| x.abs() <= 1e5,
+            "-100000 to 100000",
+        )?;
+        let load_torque = ck.check(
+            &table,
+            "load_torque_nm",
+            p.load_torque_nm,
+            |x| (0.0..=1e5).contains(&x),
+            "0 to 100000 (a load resists)",
+        )?;
+        out.push(TorquePhase {
+            start,
+            input_torque,
+            load_torque,
+        });
+        start += dur;
+    }
+    Ok((Drive::Phases(out), start))
+}
+
+/// The scooter drive and the inertia the source gives each shaft for it.
+pub(super) fn scooter_of(
+    sc: &RawScooter,
+    second_ratio: f64,
+    ck: &Checker,
+) -> Result<(Scooter, f64), SceneError> {
+    let pos = |x: f64| x > 0.0;
+    let nonneg = |x: f64| x >= 0.0;
+    let given = |key: &str, v: Option<f64>, ok: &dyn Fn(f64) -> bool, allowed: &str| {
+        ck.given(LOAD, key, v, ok, allowed)
+    };
+    let mut s = Scooter::paper();
+    let mut body = VehicleInertia::paper();
+    if let Some(step) = given("motor_speed_step_rpm", sc.motor_speed_step_rpm, &pos, "> 0")? {
+        s.motor.spacing = rpm_to_rad_s(step);
+    }
+    if let Some(torque) = &sc.motor_torque_nm {
+        if torque.len() < 2 || torque.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            return Err(ck.error(
+                LOAD,
+                "motor_torque_nm",
+                "needs at least 2 finite, non-negative torques".into(),
+            ));
+        }
+        s.motor = MotorMap {
+            spacing: s.motor.spacing,
+            torque: torque.clone(),
+        };
+    }
+    if let Some(m) = given("vehicle_mass_kg", sc.vehicle_mass_kg, &pos, "> 0")? {
+        s.vehicle_mass = m;
+        body.vehicle_mass = m;
+    }
+    if let Some(r) = given("rear_wheel_radius_mm", sc.rear_wheel_radius_mm, &pos, "> 0")? {
+        s.rear_wheel_radius = mm_to_m(r);
+        body.rear_radius = mm_to_m(r);
+    }
+    if let Some(r) = given(
+        "front_wheel_radius_mm",
+        sc.front_wheel_radius_mm,
+        &pos,
+        "> 0",
+    )? {
+        body.front_radius = mm_to_m(r);
+    }
+    for (key, value, dst) in [
+        (
+            "input_shaft_inertia_kg_m2",
+            sc.input_shaft_inertia_kg_m2,
+            &mut body.input_shaft,
+        ),
+        (
+            "motor_inertia_kg_m2",
+            sc.motor_inertia_kg_m2,
+            &mut body.motor,
+        ),
+        (
+            "rear_wheel_inertia_kg_m2",
+            sc.rear_wheel_inertia_kg_m2,
+            &mut body.rear_wheel,
+        ),
+        (
+            "front_wheel_inertia_kg_m2",
+            sc.front_wheel_inertia_kg_m2,
+            &mut body.front_wheel,
+        ),
+    ] {
+        if let Some(v) = given(key, value, &nonneg, ">= 0")? {
+            *dst = v;
+        }
+    }
+    if let Some(v) = given("air_density_kg_m3", sc.air_density_kg_m3, &nonneg, ">= 0")? {
+        s.air_density = v;
+    }
+    if let Some(v) = given("drag_area_m2", sc.drag_area_m2, &nonneg, ">= 0")? {
+        s.drag_area = v;
+    }
+    let unit = |x: f64| (0.0..=1.0).contains(&x);
+    if let Some(v) = given(
+        "rolling_coefficient",
+        sc.rolling_coefficient,
+        &unit,
+        "0 to 1",
+    )? {
+        s.rolling_coefficient = v;
+    }
+    let grade = |x: f64| x.abs() < 45.0;
+    if let Some(v) = given("grade_deg", sc.grade_deg, &grade, "-45 < grade_deg < 45")? {
+        s.grade = deg_to_rad(v);
+    }
+    if let Some(v) = given("gravity_m_s2", sc.gravity_m_s2, &nonneg, ">= 0")? {
+        s.gravity = v;
+    }
+    Ok((s, body.shaft_inertia(second_ratio)))
+}
