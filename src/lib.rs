@@ -8,10 +8,13 @@
 //! Transmissions with Deep Learning-Based Engagement Prediction* (arXiv:2409.09755).
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod cli;
+pub mod design;
 pub mod physics;
 pub mod scene;
 pub mod sim;
+pub mod study;
 pub mod surrogate;
 pub mod sweep;
 pub mod units;

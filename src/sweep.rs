@@ -18,18 +18,7 @@ use crate::units::rad_s_to_rpm;
 /// The CSV header, in the documented column order.
 pub const CSV_HEADER: &str = "config,spring_preload_n,shoe_mass_kg,geo_scale,contact_speed_rad_s,contact_speed_rpm,engaged,full_engagement_rpm,lockup_time_s";
 
-/// One design to simulate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DesignPoint {
-    /// Where the clutch sits.
-    pub config: Configuration,
-    /// Nominal spring preload F_pre at geometry scale 1, N.
-    pub preload: f64,
-    /// Shoe mass, kg.
-    pub mass: f64,
-    /// Geometry scale.
-    pub scale: f64,
-}
+pub use crate::design::DesignPoint;
 
 /// What a design does.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,29 +55,24 @@ impl SweepRow {
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// A design point is not a valid clutch.
-    #[error("design F_pre = {preload} N, m = {mass} kg, geo_scale = {scale}: {source}")]
+    #[error("design {point}: {source}")]
     Design {
-        /// Preload, N.
-        preload: f64,
-        /// Mass, kg.
-        mass: f64,
-        /// Scale.
-        scale: f64,
+        /// The design.
+        point: DesignPoint,
         /// Why.
         source: crate::physics::ClutchError,
     },
     /// A simulation failed.
-    #[error("design F_pre = {preload} N, m = {mass} kg, configuration {config}: {source}")]
+    #[error("design {point}: {source}")]
     Simulation {
-        /// Preload, N.
-        preload: f64,
-        /// Mass, kg.
-        mass: f64,
-        /// Configuration.
-        config: Configuration,
+        /// The design.
+        point: DesignPoint,
         /// Why.
         source: SimError,
     },
+    /// The worker threads could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
     /// Stopped by the user.
     #[error("interrupted")]
     Interrupted,
@@ -139,20 +123,16 @@ pub fn shard(points: &[DesignPoint], k: usize, n: usize) -> Vec<DesignPoint> {
 /// Simulates one design.
 pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, SweepError> {
     let sys = scene
-        .with_design(point.preload, point.mass, point.scale, point.config)
+        .with_design(point)
         .map_err(|source| SweepError::Design {
-            preload: point.preload,
-            mass: point.mass,
-            scale: point.scale,
+            point: *point,
             source,
         })?;
     let mut opts = scene.sim;
     opts.stop_at_full_engagement = true;
     let summary =
         sim::simulate(&sys, &opts, &mut NullSink).map_err(|source| SweepError::Simulation {
-            preload: point.preload,
-            mass: point.mass,
-            config: point.config,
+            point: *point,
             source,
         })?;
     Ok(SweepRow {
@@ -173,8 +153,7 @@ pub fn run(
 ) -> Result<Vec<SweepRow>, SweepError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build()
-        .map_err(|_| SweepError::Interrupted)?;
+        .build()?;
     pool.install(|| {
         points
             .par_iter()
@@ -202,30 +181,67 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
     s
 }
 
-/// One parsed row of a sweep CSV, as text plus the key it sorts by.
+/// One parsed row of a sweep CSV: the design, what it did, and the line as written.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsvLine {
-    /// Canonical sort key: configuration, preload, mass, scale.
-    pub key: (String, f64, f64, f64),
-    /// Whether the design engaged.
+    /// The design.
+    pub point: DesignPoint,
+    /// Whether the design locked up within the operating range.
     pub engaged: bool,
-    /// Full-engagement input speed, rpm.
+    /// Input speed at the first lock-up, rpm.
     pub full_engagement_rpm: Option<f64>,
-    /// The line as written.
+    /// The line as written (merging copies it, so a merge is byte-identical).
     pub text: String,
 }
 
+/// A sweep CSV that cannot be used. Displays as `file: line N: what`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CsvError {
+    /// No header.
+    #[error("{file}: empty file")]
+    Empty {
+        /// The file.
+        file: String,
+    },
+    /// The first line is not the sweep header.
+    #[error("{file}: line 1: expected the sweep header `{CSV_HEADER}`, found `{found}`")]
+    Header {
+        /// The file.
+        file: String,
+        /// The line found.
+        found: String,
+    },
+    /// A row that cannot be read.
+    #[error("{file}: line {line}: {what}")]
+    Row {
+        /// The file.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        what: String,
+    },
+    /// A design present in more than one row or part.
+    #[error("design {0} appears more than once")]
+    Duplicate(DesignPoint),
+}
+
 /// Parses a sweep CSV (as written by [`to_csv`]); `name` names it in errors.
-pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, String> {
+pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, CsvError> {
     let mut lines = text.lines();
     match lines.next() {
         Some(h) if h.trim_end() == CSV_HEADER => {}
         Some(h) => {
-            return Err(format!(
-                "{name}: line 1: expected the sweep header `{CSV_HEADER}`, found `{h}`"
-            ));
+            return Err(CsvError::Header {
+                file: name.to_string(),
+                found: h.to_string(),
+            });
         }
-        None => return Err(format!("{name}: empty file")),
+        None => {
+            return Err(CsvError::Empty {
+                file: name.to_string(),
+            });
+        }
     }
     let mut out = Vec::new();
     for (i, line) in lines.enumerate() {
@@ -233,25 +249,31 @@ pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, String> {
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        let bad = |what: &str| format!("{name}: line {}: {what}", i + 2);
+        let bad = |what: String| CsvError::Row {
+            file: name.to_string(),
+            line: i + 2,
+            what,
+        };
         if f.len() != 9 {
-            return Err(bad(&format!("expected 9 columns, found {}", f.len())));
+            return Err(bad(format!("expected 9 columns, found {}", f.len())));
         }
         let num = |k: usize| {
             f[k].parse::<f64>()
-                .map_err(|_| bad(&format!("column {} is not a number: {:?}", k + 1, f[k])))
+                .map_err(|_| bad(format!("column {} is not a number: {:?}", k + 1, f[k])))
         };
         let engaged = match f[6] {
             "true" => true,
             "false" => false,
-            other => {
-                return Err(bad(&format!(
-                    "engaged must be true or false, not {other:?}"
-                )));
-            }
+            other => return Err(bad(format!("engaged must be true or false, not {other:?}"))),
         };
+        let config = f[0].parse::<Configuration>().map_err(bad)?;
         out.push(CsvLine {
-            key: (f[0].to_string(), num(1)?, num(2)?, num(3)?),
+            point: DesignPoint {
+                config,
+                preload: num(1)?,
+                mass: num(2)?,
+                scale: num(3)?,
+            },
             engaged,
             full_engagement_rpm: if engaged { Some(num(7)?) } else { None },
             text: line.to_string(),
@@ -262,24 +284,14 @@ pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, String> {
 
 /// Joins shard outputs into the file one process would have written: rows sorted into canonical
 /// order; a design present twice is an error.
-pub fn merge(parts: &[(String, String)]) -> Result<String, String> {
+pub fn merge(parts: &[(String, String)]) -> Result<String, CsvError> {
     let mut all = Vec::new();
     for (name, text) in parts {
         all.extend(parse_csv(name, text)?);
     }
-    all.sort_by(|a, b| {
-        a.key
-            .0
-            .cmp(&b.key.0)
-            .then(a.key.1.total_cmp(&b.key.1))
-            .then(a.key.2.total_cmp(&b.key.2))
-            .then(a.key.3.total_cmp(&b.key.3))
-    });
-    if let Some(w) = all.windows(2).find(|w| w[0].key == w[1].key) {
-        return Err(format!(
-            "design {:?} appears in more than one part",
-            w[0].key
-        ));
+    all.sort_by(|a, b| a.point.canonical_cmp(&b.point));
+    if let Some(w) = all.windows(2).find(|w| w[0].point == w[1].point) {
+        return Err(CsvError::Duplicate(w[0].point));
     }
     let mut s = String::from(CSV_HEADER);
     s.push('\n');
@@ -516,9 +528,7 @@ mod tests {
             scale: 1.0,
         };
         let row = evaluate(&scene, &p).expect("runs");
-        let sys = scene
-            .with_design(135.0, 0.1, 1.0, Configuration::B)
-            .expect("valid");
+        let sys = scene.with_design(&p).expect("valid");
         assert_eq!(row.contact_speed, sys.clutch.contact_speed());
         let line = parse_csv("x", &to_csv(&[row])).expect("parses");
         assert_eq!(

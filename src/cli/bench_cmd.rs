@@ -5,11 +5,34 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::BenchArgs;
+use crate::design::DesignPoint;
+use crate::physics::Configuration;
 use crate::scene::Scenario;
 use crate::sim::{self, NullSink};
+use crate::study;
 
-fn scenes_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
+/// The shipped scenes the bench measures, compiled in so an installed binary can run it.
+const SCENES: [(&str, &str); 3] = [
+    (
+        "scooter_config_a.toml",
+        include_str!("../../scenes/scooter_config_a.toml"),
+    ),
+    (
+        "scooter_config_b.toml",
+        include_str!("../../scenes/scooter_config_b.toml"),
+    ),
+    (
+        "paper_config_a.toml",
+        include_str!("../../scenes/paper_config_a.toml"),
+    ),
+];
+
+fn shipped(name: &str) -> anyhow::Result<Scenario> {
+    let (_, text) = SCENES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .ok_or_else(|| anyhow::anyhow!("no shipped scene {name}"))?;
+    Ok(Scenario::parse(Path::new(name), text, &[])?)
 }
 
 /// Median of the wall times of `repeat` calls, s.
@@ -30,14 +53,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         eprintln!("warning: this is a debug build; figures are meaningful only with --release");
     }
     let want = |name: &str| args.only.is_empty() || args.only.iter().any(|o| o == name);
-    let dir = scenes_dir();
     if want("sim") {
-        for name in [
-            "scooter_config_a.toml",
-            "scooter_config_b.toml",
-            "paper_config_a.toml",
-        ] {
-            let s = Scenario::load(&dir.join(name), &[])?;
+        for (name, _) in SCENES {
+            let s = shipped(name)?;
             let mut summary = None;
             let wall = median_secs(args.repeat * 20, || {
                 summary = Some(sim::simulate(&s.system, &s.sim, &mut NullSink));
@@ -57,21 +75,18 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
     if want("sweep") {
         // The source's grid: 30 preloads × 29 masses × 3 scales × 2 configurations.
-        let scene = Scenario::load(&dir.join("scooter_config_a.toml"), &[])?;
-        let pre = super::parse_values("22.5:675:22.5", "preload")?;
-        let mass = super::parse_values("0.01:0.15:0.005", "mass")?;
-        let points = crate::sweep::grid(
-            &crate::physics::Configuration::ALL,
-            &pre,
-            &mass,
-            &[0.95, 0.975, 1.0],
-        );
+        let scene = study::scene()?;
+        let pre = super::parse_values(study::PRELOAD_GRID, "preload")?;
+        let mass = super::parse_values(study::MASS_GRID, "mass")?;
+        let points = crate::sweep::grid(&Configuration::ALL, &pre, &mass, &study::SCALES);
         let never = std::sync::atomic::AtomicBool::new(false);
         let mut per_thread = Vec::new();
         for threads in [1, 2] {
+            let mut result = Ok(Vec::new());
             let wall = median_secs(args.repeat, || {
-                let _ = crate::sweep::run(&scene, &points, threads, &|| {}, &never);
+                result = crate::sweep::run(&scene, &points, threads, &|| {}, &never);
             });
+            result?;
             per_thread.push(wall);
             println!(
                 "sweep {} designs (source grid, A and B) on {threads} thread(s): {:.3} s, {:.0} designs/s (median of {})",
@@ -87,11 +102,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
     }
     if want("surrogate") {
-        bench_surrogate(&dir, args.repeat)?;
+        bench_surrogate(args.repeat)?;
     }
     if want("record") {
         let tmp = tempfile_dir()?;
-        let scene = dir.join("paper_config_a.toml");
+        let scene = tmp.join("paper_config_a.toml");
+        std::fs::write(&scene, SCENES[2].1)?;
         let out = tmp.join("bench.rrd");
         let wall = median_secs(args.repeat, || {
             let args = super::RunArgs {
@@ -126,95 +142,49 @@ fn tempfile_dir() -> anyhow::Result<PathBuf> {
     Ok(dir)
 }
 
-/// Random designs inside the source grid's bounds (not on the grid), from a fixed seed.
-pub fn random_designs(n: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut state = seed;
-    let mut next = move || {
-        // splitmix64
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| {
-            [
-                22.5 + 652.5 * next(),
-                0.01 + 0.14 * next(),
-                0.95 + 0.05 * next(),
-            ]
-        })
-        .collect()
-}
-
-fn bench_surrogate(dir: &Path, repeat: usize) -> anyhow::Result<()> {
-    use crate::physics::Configuration;
-    use crate::surrogate::Model;
-    let scene = Scenario::load(&dir.join("scooter_config_a.toml"), &[])?;
-    let designs = random_designs(2000, 2026);
+fn bench_surrogate(repeat: usize) -> anyhow::Result<()> {
+    let scene = study::scene()?;
     for config in Configuration::ALL {
-        let Some(path) = super::surrogate_cmd::shipped_model(config) else {
-            println!("surrogate {config}: no shipped model in assets/");
-            continue;
-        };
-        let model = Model::load(&path)?;
+        let designs = study::random_designs(2000, 2026, config);
+        let model = study::shipped_model(config)?;
         let mut correct = 0;
-        for d in &designs {
-            let point = crate::sweep::DesignPoint {
-                config,
-                preload: d[0],
-                mass: d[1],
-                scale: d[2],
-            };
-            let row = crate::sweep::evaluate(&scene, &point)?;
-            if (model.predict(d[0], d[1], d[2]) >= 0.5) == row.full_engagement.is_some() {
+        let p = model.predict_designs(&designs);
+        for (d, p) in designs.iter().zip(&p) {
+            let row = crate::sweep::evaluate(&scene, d)?;
+            if (*p >= 0.5) == row.full_engagement.is_some() {
                 correct += 1;
             }
         }
         println!(
-            "surrogate {config}: accuracy {:.4} on {} random off-grid designs labelled by simulation ({})",
+            "surrogate {config}: accuracy {:.4} on {} random off-grid designs labelled by simulation",
             correct as f64 / designs.len() as f64,
             designs.len(),
-            path.display()
         );
         let grid_secs = median_secs(repeat * 4, || {
             let _ = crate::viz::heatmap::ProbabilityGrid::predict(
                 &model,
-                (22.5, 675.0),
-                (0.01, 0.15),
+                study::PRELOAD_RANGE_N,
+                study::MASS_RANGE_KG,
                 1.0,
                 200,
             );
         });
         let one = median_secs(repeat * 4, || {
             for d in &designs {
-                std::hint::black_box(model.predict(d[0], d[1], d[2]));
+                std::hint::black_box(model.predict(d.preload, d.mass, d.scale));
             }
         }) / designs.len() as f64;
         let sim = median_secs(repeat * 4, || {
             for d in designs.iter().take(200) {
-                let point = crate::sweep::DesignPoint {
-                    config,
-                    preload: d[0],
-                    mass: d[1],
-                    scale: d[2],
-                };
-                let _ = std::hint::black_box(crate::sweep::evaluate(&scene, &point));
+                let _ = std::hint::black_box(crate::sweep::evaluate(&scene, d));
             }
         }) / 200.0;
         // The source's way: the same model in 10⁶ fixed steps of 0.1 ms over the 100 s drive.
         let mut fixed = scene.clone();
         fixed.sim.tolerances.max_step = 1e-4;
-        let d0 = designs[0];
+        let d0: DesignPoint = designs[0];
         let fixed_secs = median_secs(repeat.min(3), || {
-            let point = crate::sweep::DesignPoint {
-                config,
-                preload: d0[0],
-                mass: d0[1],
-                scale: d0[2],
-            };
-            let _ = std::hint::black_box(crate::sweep::evaluate(&fixed, &point));
+            let _ = std::hint::black_box(crate::sweep::evaluate(&fixed, &d0));
         });
         println!(
             "surrogate {config}: one design in 10^6-step fixed-step style (max step 0.1 ms) {:.0} ms, {:.0}× the prediction",
@@ -230,17 +200,10 @@ fn bench_surrogate(dir: &Path, repeat: usize) -> anyhow::Result<()> {
         );
     }
     // Training the paper's network for 1000 epochs on the source grid.
-    let text = std::fs::read_to_string(dir.join("../assets/source_grid.csv"))?;
-    let lines = crate::sweep::parse_csv("source_grid.csv", &text).map_err(anyhow::Error::msg)?;
-    let samples: Vec<crate::surrogate::Sample> = lines
+    let samples: Vec<crate::surrogate::Sample> = study::source_grid()?
         .iter()
-        .filter(|l| l.key.0 == "A")
-        .map(|l| crate::surrogate::Sample {
-            spring_preload_n: l.key.1,
-            shoe_mass_kg: l.key.2,
-            geo_scale: l.key.3,
-            engaged: l.engaged,
-        })
+        .filter(|l| l.point.config == Configuration::A)
+        .map(|l| crate::surrogate::Sample::of(&l.point, l.engaged))
         .collect();
     let cfg = crate::surrogate::TrainConfig::default();
     let wall = median_secs(1, || {

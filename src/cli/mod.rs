@@ -2,6 +2,7 @@
 //! parses, calls [`run`], prints the error chain and maps it to an exit code.
 
 mod bench_cmd;
+mod cancel;
 mod clutch_cmd;
 mod run_cmd;
 mod surrogate_cmd;
@@ -402,6 +403,10 @@ pub fn report(err: &anyhow::Error) -> ExitCode {
         ExitCode::from(EXIT_INTERRUPTED)
     } else if err.downcast_ref::<SceneError>().is_some()
         || err.downcast_ref::<UsageError>().is_some()
+        || matches!(
+            err.downcast_ref::<crate::atomic::WriteError>(),
+            Some(crate::atomic::WriteError::MissingFolder { .. })
+        )
     {
         ExitCode::from(EXIT_INPUT)
     } else {

@@ -13,7 +13,7 @@ use crate::sim::{
 };
 use crate::units::rad_s_to_rpm;
 use crate::viz::logger::{self, Logger};
-use crate::viz::output::{Output, Recording, write_atomic};
+use crate::viz::output::{Output, Recording};
 
 /// Frames in flight between the threads: enough to ride out a slow log call, small enough that
 /// the simulator waits when the logger falls behind (lossless backpressure).
@@ -62,7 +62,7 @@ struct JsonSummary {
 }
 
 /// The summary JSON of a run.
-pub fn summary_json(s: &RunSummary) -> String {
+pub fn summary_json(s: &RunSummary) -> serde_json::Result<String> {
     let j = JsonSummary {
         config: s.config.name(),
         full_engagement: s.full_engagement.map(|(t, w)| JsonEngagement {
@@ -83,7 +83,7 @@ pub fn summary_json(s: &RunSummary) -> String {
         steps: s.steps,
         frames_logged: s.frames,
     };
-    serde_json::to_string_pretty(&j).unwrap_or_default()
+    serde_json::to_string_pretty(&j)
 }
 
 fn output_of(args: &RunArgs) -> Output {
@@ -141,11 +141,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(path) = &args.summary_json {
-        let text = summary_json(&summary);
+        let text = summary_json(&summary).context("encoding the summary")?;
         if path.as_os_str() == "-" {
             println!("{text}");
         } else {
-            write_atomic(path, format!("{text}\n").as_bytes())?;
+            crate::atomic::write(path, format!("{text}\n").as_bytes())?;
         }
     }
     Ok(())
@@ -153,12 +153,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
 
 /// Runs the simulation and logger threads and completes the recording.
 fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummary> {
-    let cancel = Arc::new(AtomicBool::new(false));
-    {
-        let cancel = cancel.clone();
-        // A second handler cannot be installed in one process (tests call this twice): ignore.
-        let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::Relaxed));
-    }
+    let cancel = super::cancel::flag();
     let plan = crate::viz::plan_for(scenario);
     let logger = match Logger::new(recording.rec.clone(), plan) {
         Ok(l) => l,
@@ -194,7 +189,7 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
             });
         }
         let rec = logger.finish(&summary)?;
-        let heatmap = log_engagement_map(&rec, scenario)?;
+        let heatmap = crate::viz::heatmap::log_engagement_map(&rec, scenario)?;
         let selection = crate::viz::default_selection(&summary);
         crate::viz::output::send_layout(
             &rec,
@@ -221,64 +216,4 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
             Err(e)
         }
     }
-}
-
-/// The shipped network's engagement map for the scene's configuration, with the scene's design
-/// marked. Only for the scooter drive, the drive the shipped networks were trained on. Returns
-/// whether it was logged.
-fn log_engagement_map(rec: &rerun::RecordingStream, scenario: &Scenario) -> anyhow::Result<bool> {
-    use super::surrogate_cmd::{MASS_RANGE_KG, PRELOAD_RANGE_N, shipped_model, sweep_dots};
-    // The shipped networks learned the source's study: its scooter, gearbox and clutch, with only
-    // preload, mass, scale and configuration varied. Any other system gets no heatmap.
-    let reference = Scenario::parse(
-        std::path::Path::new("scooter_config_a.toml"),
-        include_str!("../../scenes/scooter_config_a.toml"),
-        &[],
-    )?;
-    if !same_study(&scenario.system, &reference.system) {
-        return Ok(false);
-    }
-    let config = scenario.system.config;
-    let Some(path) = shipped_model(config) else {
-        return Ok(false);
-    };
-    let model = crate::surrogate::Model::load(&path)?;
-    model.ensure_configuration(config.name(), false)?;
-    let p = scenario.system.clutch.params();
-    let grid = crate::viz::heatmap::ProbabilityGrid::predict(
-        &model,
-        PRELOAD_RANGE_N,
-        MASS_RANGE_KG,
-        p.geo_scale,
-        200,
-    );
-    let dots = std::fs::read_to_string(path.with_file_name("source_grid.csv"))
-        .ok()
-        .and_then(|text| crate::sweep::parse_csv("source_grid.csv", &text).ok())
-        .map(|lines| sweep_dots(&model, &lines, config.name(), p.geo_scale))
-        .unwrap_or_default();
-    let prob = model.predict(p.spring_preload, p.shoe_mass, p.geo_scale);
-    let label = format!(
-        "this scene: F_pre = {} N, m = {} kg, p = {prob:.2}",
-        p.spring_preload, p.shoe_mass
-    );
-    crate::viz::heatmap::log_heatmap(
-        rec,
-        crate::viz::paths::HEATMAP,
-        &grid,
-        &dots,
-        Some((p.spring_preload, p.shoe_mass, label)),
-    )?;
-    Ok(true)
-}
-
-/// Whether `sys` differs from the study's `reference` only in the design variables the network
-/// takes (preload, shoe mass, geometry scale) and the configuration.
-fn same_study(sys: &crate::sim::System, reference: &crate::sim::System) -> bool {
-    let mut p = sys.clutch.params().clone();
-    let r = reference.clutch.params();
-    p.spring_preload = r.spring_preload;
-    p.shoe_mass = r.shoe_mass;
-    p.geo_scale = r.geo_scale;
-    p == *r && sys.gearbox == reference.gearbox && sys.drive == reference.drive
 }

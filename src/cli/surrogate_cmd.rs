@@ -1,26 +1,23 @@
 //! `clutchsim train`, `predict` and `heatmap`: the engagement-prediction network.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context as _;
 
 use super::{HeatmapArgs, PredictArgs, TrainArgs, UsageError};
 use crate::physics::Configuration;
+use crate::study;
 use crate::surrogate::{self, Model, Sample, TrainConfig};
 use crate::sweep::{self, CsvLine};
 use crate::viz::heatmap::{self, Dot, ProbabilityGrid};
-
-/// The source's design ranges: the default extent of heatmaps.
-pub const PRELOAD_RANGE_N: (f64, f64) = (22.5, 675.0);
-/// The source's shoe-mass range, kg.
-pub const MASS_RANGE_KG: (f64, f64) = (0.01, 0.15);
 
 fn read_sweep(path: &Path) -> anyhow::Result<(Vec<CsvLine>, Vec<u8>)> {
     let bytes = std::fs::read(path)
         .map_err(|e| UsageError(format!("{}: cannot read: {e}", path.display())))?;
     let text = String::from_utf8(bytes.clone())
         .map_err(|_| UsageError(format!("{}: not UTF-8 text", path.display())))?;
-    let lines = sweep::parse_csv(&path.display().to_string(), &text).map_err(UsageError)?;
+    let lines = sweep::parse_csv(&path.display().to_string(), &text)
+        .map_err(|e| UsageError(e.to_string()))?;
     Ok((lines, bytes))
 }
 
@@ -30,24 +27,24 @@ fn pick_config(
     asked: Option<&str>,
     path: &Path,
 ) -> anyhow::Result<Configuration> {
-    let mut present: Vec<String> = lines.iter().map(|l| l.key.0.clone()).collect();
-    present.sort();
-    present.dedup();
+    let present: Vec<Configuration> = Configuration::ALL
+        .into_iter()
+        .filter(|c| lines.iter().any(|l| l.point.config == *c))
+        .collect();
     let config = match asked {
         Some(c) => c
             .parse::<Configuration>()
             .map_err(|m| UsageError(format!("--config: {m}")))?,
-        None if present.len() == 1 => present[0].parse::<Configuration>().map_err(UsageError)?,
+        None if present.len() == 1 => present[0],
         None => {
             return Err(UsageError(format!(
-                "{} holds configurations {}: choose one with --config",
+                "{} holds configurations A and B: choose one with --config",
                 path.display(),
-                present.join(" and ")
             ))
             .into());
         }
     };
-    if !present.contains(&config.name().to_string()) {
+    if !present.contains(&config) {
         return Err(UsageError(format!(
             "{} has no rows for configuration {config}",
             path.display()
@@ -74,13 +71,8 @@ pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
     let config = pick_config(&lines, args.config.as_deref(), &args.data)?;
     let samples: Vec<Sample> = lines
         .iter()
-        .filter(|l| l.key.0 == config.name())
-        .map(|l| Sample {
-            spring_preload_n: l.key.1,
-            shoe_mass_kg: l.key.2,
-            geo_scale: l.key.3,
-            engaged: l.engaged,
-        })
+        .filter(|l| l.point.config == config)
+        .map(|l| Sample::of(&l.point, l.engaged))
         .collect();
     let cfg = TrainConfig {
         hidden: parse_hidden(&args.hidden)?,
@@ -109,7 +101,7 @@ pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let mut model = outcome.model;
-    model.metadata.configuration = config.name().to_string();
+    model.metadata.configuration = Some(config);
     model.metadata.data_sha256 = surrogate::sha256_hex(&bytes);
     model
         .save(&args.out)
@@ -155,14 +147,12 @@ pub fn load_model(path: &Path, expected: Option<&str>, allow_other: bool) -> any
         let c: Configuration = c
             .parse()
             .map_err(|m| UsageError(format!("--config: {m}")))?;
-        model
-            .ensure_configuration(c.name(), allow_other)
-            .map_err(|e| {
-                UsageError(format!(
-                    "{}: {e} (pass --allow-other-config to use it anyway)",
-                    path.display()
-                ))
-            })?;
+        model.ensure_configuration(c, allow_other).map_err(|e| {
+            UsageError(format!(
+                "{}: {e} (pass --allow-other-config to use it anyway)",
+                path.display()
+            ))
+        })?;
     }
     Ok(model)
 }
@@ -266,8 +256,8 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
     }
     let grid = ProbabilityGrid::predict(
         &model,
-        PRELOAD_RANGE_N,
-        MASS_RANGE_KG,
+        study::PRELOAD_RANGE_N,
+        study::MASS_RANGE_KG,
         args.geo_scale,
         args.resolution,
     );
@@ -275,10 +265,15 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         Some(p) => Some(read_sweep(p)?.0),
         None => None,
     };
-    let config = model.metadata.configuration.clone();
+    let config = model.metadata.configuration.ok_or_else(|| {
+        UsageError(format!(
+            "{}: the model records no configuration",
+            args.model.display()
+        ))
+    })?;
     let dots: Vec<Dot> = sweep
         .as_ref()
-        .map(|lines| sweep_dots(&model, lines, &config, args.geo_scale))
+        .map(|lines| heatmap::sweep_dots(&model, lines, config, args.geo_scale))
         .unwrap_or_default();
     let name = format!("engagement heatmap, configuration {config}");
     crate::viz::output::save_recording(&args.save, &name, |rec| {
@@ -295,7 +290,7 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
                 rec,
                 "speed_map",
                 lines,
-                &config,
+                config,
                 args.geo_scale,
             )?;
             views.push(
@@ -326,36 +321,4 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         wrong
     );
     Ok(())
-}
-
-/// The sweep's designs of one configuration at one scale, with the network's probabilities.
-pub fn sweep_dots(model: &Model, lines: &[CsvLine], config: &str, scale: f64) -> Vec<Dot> {
-    let rows: Vec<&CsvLine> = lines
-        .iter()
-        .filter(|l| l.key.0 == config && (l.key.3 - scale).abs() < 1e-12)
-        .collect();
-    let designs: Vec<[f64; 3]> = rows.iter().map(|l| [l.key.1, l.key.2, l.key.3]).collect();
-    let p = model.predict_many(&designs);
-    rows.iter()
-        .zip(p)
-        .map(|(l, p)| Dot {
-            preload: l.key.1,
-            mass: l.key.2,
-            engaged: l.engaged,
-            probability: p,
-        })
-        .collect()
-}
-
-/// The shipped model for a configuration, if present: `assets/model_config_{a,b}.safetensors`
-/// next to the working directory or the source tree.
-pub fn shipped_model(config: Configuration) -> Option<PathBuf> {
-    let name = format!("model_config_{}.safetensors", config.name().to_lowercase());
-    [
-        PathBuf::from("assets"),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"),
-    ]
-    .into_iter()
-    .map(|d| d.join(&name))
-    .find(|p| p.is_file())
 }

@@ -1,15 +1,15 @@
 //! `clutchsim sweep`, `merge` and `design`.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-
 use anyhow::Context as _;
 
 use super::{DesignArgs, Interrupted, MergeArgs, SweepArgs, UsageError, parse_values};
+use crate::atomic;
 use crate::physics::Configuration;
+use crate::physics::limits;
+use crate::study;
 use crate::sweep::{self, DesignError, SweepError, Unknown};
+use crate::units::fmt_num;
 use crate::units::rad_s_to_rpm;
-use crate::viz::output::write_atomic;
 
 fn parse_configs(text: &str) -> Result<Vec<Configuration>, UsageError> {
     text.split(',')
@@ -37,27 +37,6 @@ fn parse_shard(text: &str) -> Result<(usize, usize), UsageError> {
     Ok((k, n))
 }
 
-fn cancel_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    let _ = ctrlc::set_handler(move || f.store(true, Ordering::Relaxed));
-    flag
-}
-
-fn check_range(
-    values: &[f64],
-    what: &str,
-    ok: impl Fn(f64) -> bool,
-    allowed: &str,
-) -> Result<(), UsageError> {
-    match values.iter().find(|v| !ok(**v)) {
-        Some(v) => Err(UsageError(format!(
-            "{what}: {v} is out of range: allowed {allowed}"
-        ))),
-        None => Ok(()),
-    }
-}
-
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let scene = args.set.load(&args.scene)?;
     let preloads = parse_values(&args.preload_n, "--preload-n")?;
@@ -66,43 +45,32 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         Some(s) => parse_values(s, "--geo-scale")?,
         None => vec![scene.system.clutch.params().geo_scale],
     };
-    check_range(
-        &preloads,
-        "--preload-n",
-        |v| (0.0..=1e5).contains(&v),
-        "0 to 100000 N",
-    )?;
-    check_range(
-        &masses,
-        "--mass-kg",
-        |v| v > 0.0 && v <= 10.0,
-        "0 < m <= 10 kg",
-    )?;
-    check_range(
-        &scales,
-        "--geo-scale",
-        |v| (0.5..=2.0).contains(&v),
-        "0.5 to 2",
-    )?;
     let configs = parse_configs(&args.configs)?;
     let mut points = sweep::grid(&configs, &preloads, &masses, &scales);
     if let Some(s) = &args.shard {
         let (k, n) = parse_shard(s)?;
         points = sweep::shard(&points, k, n);
     }
+    // The flags' values obey the clutch's own rules for these keys, named by flag.
+    for (flag, values, limit) in [
+        ("--preload-n", &preloads, limits::SPRING_PRELOAD_N),
+        ("--mass-kg", &masses, limits::SHOE_MASS_KG),
+        ("--geo-scale", &scales, limits::GEO_SCALE),
+    ] {
+        if let Some(v) = values.iter().find(|v| !limit.allows(**v)) {
+            return Err(UsageError(format!(
+                "{flag}: {} is out of range: allowed {}",
+                fmt_num(*v),
+                limit.allowed()
+            ))
+            .into());
+        }
+    }
     // Validate every design before spending time on any.
     for p in &points {
         scene
-            .with_design(p.preload, p.mass, p.scale, p.config)
-            .map_err(|e| {
-                UsageError(format!(
-                    "{}: design F_pre = {} N, m = {} kg, geo_scale = {}: {e}",
-                    args.scene.display(),
-                    p.preload,
-                    p.mass,
-                    p.scale
-                ))
-            })?;
+            .with_design(p)
+            .map_err(|e| UsageError(format!("{}: design {p}: {e}", args.scene.display())))?;
     }
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
@@ -116,7 +84,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         );
         bar
     };
-    let cancel = cancel_flag();
+    let cancel = super::cancel::flag();
     let start = std::time::Instant::now();
     let rows = sweep::run(&scene, &points, args.threads, &|| bar.inc(1), &cancel);
     bar.finish_and_clear();
@@ -124,8 +92,11 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         Err(SweepError::Interrupted) => return Err(Interrupted.into()),
         other => other?,
     };
+    if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(Interrupted.into());
+    }
     let wall = start.elapsed().as_secs_f64();
-    write_atomic(&args.out, sweep::to_csv(&rows).as_bytes())?;
+    atomic::write(&args.out, sweep::to_csv(&rows).as_bytes())?;
     if let Some(rrd) = &args.save {
         crate::viz::sweep_rec::save(rrd, &scene.name, &rows)?;
     }
@@ -150,8 +121,9 @@ pub fn run_merge(args: &MergeArgs) -> anyhow::Result<()> {
             .map_err(|e| UsageError(format!("{}: cannot read: {e}", p.display())))?;
         parts.push((p.display().to_string(), text));
     }
-    let merged = sweep::merge(&parts).map_err(UsageError)?;
-    write_atomic(&args.out, merged.as_bytes())
+    let merged = sweep::merge(&parts).map_err(|e| UsageError(e.to_string()))?;
+    atomic::write(&args.out, merged.as_bytes())?;
+    Ok(())
 }
 
 pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
@@ -168,11 +140,11 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
     let (unknown, range) = match (args.mass_kg, args.preload_n) {
         (Some(m), None) => (
             Unknown::Preload { mass: m },
-            range_or(&args.range, [22.5, 675.0]),
+            range_or(&args.range, study::PRELOAD_RANGE_N),
         ),
         (None, Some(f)) => (
             Unknown::Mass { preload: f },
-            range_or(&args.range, [0.01, 0.15]),
+            range_or(&args.range, study::MASS_RANGE_KG),
         ),
         _ => return Err(UsageError("give exactly one of --mass-kg and --preload-n".into()).into()),
     };
@@ -223,9 +195,9 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn range_or(given: &Option<Vec<f64>>, default: [f64; 2]) -> [f64; 2] {
+fn range_or(given: &Option<Vec<f64>>, default: (f64, f64)) -> [f64; 2] {
     match given.as_deref() {
         Some([a, b]) => [*a, *b],
-        _ => default,
+        _ => [default.0, default.1],
     }
 }

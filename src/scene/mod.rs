@@ -12,7 +12,8 @@ pub mod raw;
 
 use std::path::{Path, PathBuf};
 
-use crate::physics::{Clutch, ClutchError, Configuration};
+use crate::design::DesignPoint;
+use crate::physics::{Clutch, ClutchError};
 use crate::sim::{FrameRate, SimOptions, System};
 use crate::units::fmt_num;
 use raw::RawScene;
@@ -167,28 +168,21 @@ impl Scenario {
         validate(raw, &ck, overrides)
     }
 
-    /// The system of this scene with another design point: nominal preload (N), shoe mass (kg),
-    /// geometry scale and configuration. The spring rate follows the preload (k = F_pre/δ0)
-    /// unless the scene fixes it.
-    pub fn with_design(
-        &self,
-        preload_n: f64,
-        mass_kg: f64,
-        geo_scale: f64,
-        config: Configuration,
-    ) -> Result<System, ClutchError> {
+    /// The system of this scene with another design point. The spring rate follows the preload
+    /// (k = F_pre/δ0) unless the scene fixes it.
+    pub fn with_design(&self, point: &DesignPoint) -> Result<System, ClutchError> {
         let mut p = self.system.clutch.params().clone();
-        p.spring_preload = preload_n;
-        p.shoe_mass = mass_kg;
-        p.geo_scale = geo_scale;
-        if !self.spring_rate_fixed {
-            p.spring_rate = None;
-        }
+        point.apply(&mut p, self.spring_rate_fixed);
         Ok(System {
             clutch: Clutch::new(p)?,
-            config,
+            config: point.config,
             ..self.system.clone()
         })
+    }
+
+    /// The scene's own design.
+    pub fn design(&self) -> DesignPoint {
+        DesignPoint::of(self.system.clutch.params(), self.system.config)
     }
 }
 

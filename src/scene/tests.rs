@@ -1,5 +1,5 @@
 use super::*;
-use crate::physics::Gearbox;
+use crate::physics::{Configuration, Gearbox};
 
 fn parse(text: &str) -> Result<Scenario, SceneError> {
     Scenario::parse(Path::new("test.toml"), text, &[])
@@ -82,7 +82,12 @@ fn scooter_load_defaults_follow_the_source() {
 fn with_design_couples_rate_to_preload() {
     let s = parse("").expect("valid");
     let sys = s
-        .with_design(135.0, 0.1, 1.0, Configuration::B)
+        .with_design(&crate::design::DesignPoint {
+            config: Configuration::B,
+            preload: 135.0,
+            mass: 0.1,
+            scale: 1.0,
+        })
         .expect("valid");
     assert!((sys.clutch.spring_rate() - 30e3).abs() < 1e-9);
     assert_eq!(sys.config, Configuration::B);

@@ -232,13 +232,13 @@ pub enum SurrogateError {
 
     /// The model was trained for another transmission configuration.
     #[error(
-        "model was trained for configuration {found:?}, but configuration {expected:?} is \
-         required (allow other configurations explicitly to use it anyway)"
+        "the model was trained for configuration {}, but configuration {expected} is required",
+        found.map_or("(none recorded)", |c| c.name())
     )]
     ConfigurationMismatch {
         /// The configuration asked for.
-        expected: String,
+        expected: crate::physics::Configuration,
         /// The configuration recorded in the model.
-        found: String,
+        found: Option<crate::physics::Configuration>,
     },
 }

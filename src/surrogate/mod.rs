@@ -30,6 +30,7 @@ pub use metrics::{Metrics, metrics};
 pub use mlp::Dense;
 pub use model::{Model, ModelMetadata};
 pub use persist::FORMAT_VERSION;
+pub use rng::unit_f64;
 pub use scaler::StandardScaler;
 pub use train::{Split, TrainConfig, TrainOutcome, stratified_split, train};
 
@@ -52,6 +53,16 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// A design with its label.
+    pub fn of(point: &crate::design::DesignPoint, engaged: bool) -> Self {
+        Sample {
+            spring_preload_n: point.preload,
+            shoe_mass_kg: point.mass,
+            geo_scale: point.scale,
+            engaged,
+        }
+    }
+
     /// The design's features in [`FEATURE_NAMES`] order: `[N, kg, -]`.
     pub fn features(&self) -> [f64; 3] {
         [self.spring_preload_n, self.shoe_mass_kg, self.geo_scale]

@@ -7,6 +7,8 @@ use super::error::SurrogateError;
 use super::metrics::Metrics;
 use super::mlp::{Dense, Mlp, sigmoid};
 use super::scaler::StandardScaler;
+use crate::design::DesignPoint;
+use crate::physics::Configuration;
 
 /// Designs per matrix product in [`Model::predict_many`]. Chunk boundaries
 /// are fixed multiples of this, whatever the number of threads.
@@ -21,9 +23,11 @@ const PARALLEL_MIN_DESIGNS: usize = 4 * CHUNK_ROWS;
 /// Provenance and evaluation of a trained model, stored in the model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelMetadata {
-    /// Transmission configuration the training data describes (`"A"` or
-    /// `"B"`); left empty by [`train`](super::train), set by the caller.
-    pub configuration: String,
+    /// Transmission configuration the training data describes (stored as
+    /// `"A"` or `"B"`); left unset by [`train`](super::train), set by the
+    /// caller.
+    #[serde(default)]
+    pub configuration: Option<Configuration>,
     /// Input feature names with unit suffix, equal to
     /// [`FEATURE_NAMES`](super::FEATURE_NAMES).
     pub feature_names: Vec<String>,
@@ -95,20 +99,27 @@ impl Model {
         predict_probabilities(&self.scaler, &self.mlp, designs)
     }
 
+    /// Engagement probabilities of designs (their features in
+    /// [`FEATURE_NAMES`](super::FEATURE_NAMES) order).
+    pub fn predict_designs(&self, designs: &[DesignPoint]) -> Vec<f64> {
+        let features: Vec<[f64; 3]> = designs.iter().map(DesignPoint::features).collect();
+        self.predict_many(&features)
+    }
+
     /// Checks that the model was trained for transmission configuration
-    /// `expected` (`"A"` or `"B"`); a model of another configuration is
-    /// accepted only if `allow_other`.
+    /// `expected`; a model of another configuration is accepted only if
+    /// `allow_other`.
     pub fn ensure_configuration(
         &self,
-        expected: &str,
+        expected: Configuration,
         allow_other: bool,
     ) -> Result<(), SurrogateError> {
-        if allow_other || self.metadata.configuration == expected {
+        if allow_other || self.metadata.configuration == Some(expected) {
             Ok(())
         } else {
             Err(SurrogateError::ConfigurationMismatch {
-                expected: expected.to_owned(),
-                found: self.metadata.configuration.clone(),
+                expected,
+                found: self.metadata.configuration,
             })
         }
     }

@@ -8,11 +8,8 @@
 //! [`ModelMetadata`] as JSON.
 
 use std::collections::{BTreeSet, HashMap};
-use std::ffi::OsString;
-use std::fs::{self, File};
-use std::io::Write;
+use std::fs;
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::{DMatrix, DVector};
 use safetensors::tensor::TensorView;
@@ -106,12 +103,18 @@ impl Model {
             path: path.to_owned(),
             source,
         })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Validates a model from the bytes of its file, as [`Model::load`] does; `path` names it
+    /// in errors (a shipped model is compiled into the binary).
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model, SurrogateError> {
         let safetensors_error = |source| SurrogateError::Safetensors {
             path: path.to_owned(),
             source,
         };
-        let (_, header) = SafeTensors::read_metadata(&bytes).map_err(safetensors_error)?;
-        let tensors = SafeTensors::deserialize(&bytes).map_err(safetensors_error)?;
+        let (_, header) = SafeTensors::read_metadata(bytes).map_err(safetensors_error)?;
+        let tensors = SafeTensors::deserialize(bytes).map_err(safetensors_error)?;
 
         let info = header.metadata().as_ref();
         let entry = |key: &'static str| {
@@ -249,43 +252,17 @@ impl TensorReader<'_> {
     }
 }
 
-/// Distinguishes temporary files of concurrent saves within one process.
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Writes `bytes` to a fresh temporary file beside `path`, syncs it and
-/// renames it to `path`; on failure the temporary file is removed.
+/// Writes the file complete or not at all.
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SurrogateError> {
-    let write_error = |source| SurrogateError::Write {
+    crate::atomic::write(path, bytes).map_err(|e| SurrogateError::Write {
         path: path.to_owned(),
-        source,
-    };
-    let file_name = path.file_name().ok_or_else(|| {
-        write_error(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "path does not name a file",
-        ))
-    })?;
-    let mut temp_name = OsString::from(".");
-    temp_name.push(file_name);
-    temp_name.push(format!(
-        ".{}-{}.tmp",
-        std::process::id(),
-        TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let temp = path.with_file_name(temp_name);
-
-    let result = File::create_new(&temp)
-        .and_then(|mut file| {
-            file.write_all(bytes)?;
-            file.sync_all()
-        })
-        .and_then(|()| fs::rename(&temp, path));
-    if let Err(source) = result {
-        // Best effort: the temporary file may not even exist.
-        let _ = fs::remove_file(&temp);
-        return Err(write_error(source));
-    }
-    Ok(())
+        source: match e {
+            crate::atomic::WriteError::Io { source, .. } => source,
+            missing @ crate::atomic::WriteError::MissingFolder { .. } => {
+                std::io::Error::new(std::io::ErrorKind::NotFound, missing.to_string())
+            }
+        },
+    })
 }
 
 /// Rewrites the safetensors JSON header with its keys sorted, so that the same model gives the
@@ -336,7 +313,7 @@ mod tests {
         let mut model = train(&synthetic(200, 4), &cfg, &mut |_, _| {})
             .expect("trains")
             .model;
-        model.metadata.configuration = "A".to_owned();
+        model.metadata.configuration = Some(crate::physics::Configuration::A);
         model.metadata.data_sha256 = super::super::sha256_hex(b"data");
         model
     }
@@ -473,14 +450,28 @@ mod tests {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("m.safetensors");
         let mut model = trained();
-        model.metadata.configuration = "B".to_owned();
+        model.metadata.configuration = Some(crate::physics::Configuration::B);
         model.save(&path).expect("saves");
         let loaded = Model::load(&path).expect("loads");
-        assert!(loaded.ensure_configuration("B", false).is_ok());
-        assert!(loaded.ensure_configuration("A", true).is_ok());
-        match loaded.ensure_configuration("A", false) {
+        assert!(
+            loaded
+                .ensure_configuration(crate::physics::Configuration::B, false)
+                .is_ok()
+        );
+        assert!(
+            loaded
+                .ensure_configuration(crate::physics::Configuration::A, true)
+                .is_ok()
+        );
+        match loaded.ensure_configuration(crate::physics::Configuration::A, false) {
             Err(SurrogateError::ConfigurationMismatch { expected, found }) => {
-                assert_eq!((expected.as_str(), found.as_str()), ("A", "B"));
+                assert_eq!(
+                    (expected, found),
+                    (
+                        crate::physics::Configuration::A,
+                        Some(crate::physics::Configuration::B)
+                    )
+                );
             }
             other => panic!("expected a configuration mismatch, got {other:?}"),
         }

@@ -19,6 +19,11 @@ pub(super) struct Rng {
     s: [u64; 4],
 }
 
+/// A uniform number in [0, 1) with 53 random bits, from a splitmix64 state.
+pub fn unit_f64(state: &mut u64) -> f64 {
+    (splitmix64(state) >> 11) as f64 / (1u64 << 53) as f64
+}
+
 fn splitmix64(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
     let mut z = *state;

@@ -272,7 +272,7 @@ pub fn train(
         .collect();
 
     let metadata = ModelMetadata {
-        configuration: String::new(),
+        configuration: None,
         feature_names: FEATURE_NAMES.iter().map(|&s| s.to_owned()).collect(),
         hidden: cfg.hidden.clone(),
         epochs: cfg.epochs,

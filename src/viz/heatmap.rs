@@ -3,7 +3,13 @@
 
 use rerun::{Color, Image, LineStrips2D, Points2D, RecordingStream, Transform3D};
 
+use crate::design::DesignPoint;
+use crate::physics::Configuration;
+use crate::scene::Scenario;
+use crate::study;
 use crate::surrogate::Model;
+use crate::sweep::CsvLine;
+use crate::units::fmt_num;
 
 /// A probability grid: `res_p` preloads × `res_m` masses, row-major by mass (lowest first).
 #[derive(Debug, Clone)]
@@ -125,10 +131,8 @@ pub fn probability_color(p: f64) -> [u8; 3] {
 /// A simulated design to show on the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dot {
-    /// Preload, N.
-    pub preload: f64,
-    /// Mass, kg.
-    pub mass: f64,
+    /// The design.
+    pub point: crate::design::DesignPoint,
     /// Whether simulation says it engages.
     pub engaged: bool,
     /// The network's probability for it.
@@ -244,15 +248,21 @@ pub fn log_heatmap(
     let (eng, fail): (Vec<&Dot>, Vec<&Dot>) = dots.iter().partition(|d| d.engaged);
     rec.log_static(
         format!("{base}/simulated/engaged").as_str(),
-        &Points2D::new(eng.iter().map(|d| grid.to_image(d.preload, d.mass)))
-            .with_radii([r])
-            .with_colors([Color::from_rgb(0, 0, 0)]),
+        &Points2D::new(
+            eng.iter()
+                .map(|d| grid.to_image(d.point.preload, d.point.mass)),
+        )
+        .with_radii([r])
+        .with_colors([Color::from_rgb(0, 0, 0)]),
     )?;
     rec.log_static(
         format!("{base}/simulated/not_engaged").as_str(),
-        &Points2D::new(fail.iter().map(|d| grid.to_image(d.preload, d.mass)))
-            .with_radii([r])
-            .with_colors([Color::from_rgb(255, 255, 255)]),
+        &Points2D::new(
+            fail.iter()
+                .map(|d| grid.to_image(d.point.preload, d.point.mass)),
+        )
+        .with_radii([r])
+        .with_colors([Color::from_rgb(255, 255, 255)]),
     )?;
     let wrong: Vec<&Dot> = dots
         .iter()
@@ -260,10 +270,14 @@ pub fn log_heatmap(
         .collect();
     rec.log_static(
         format!("{base}/simulated/misclassified").as_str(),
-        &Points2D::new(wrong.iter().map(|d| grid.to_image(d.preload, d.mass)))
-            .with_radii([2.5 * r])
-            .with_colors([Color::from_unmultiplied_rgba(255, 0, 0, 160)])
-            .with_labels(wrong.iter().map(|d| format!("p = {:.2}", d.probability))),
+        &Points2D::new(
+            wrong
+                .iter()
+                .map(|d| grid.to_image(d.point.preload, d.point.mass)),
+        )
+        .with_radii([2.5 * r])
+        .with_colors([Color::from_unmultiplied_rgba(255, 0, 0, 160)])
+        .with_labels(wrong.iter().map(|d| format!("p = {:.2}", d.probability))),
     )?;
     if let Some((pre, m, label)) = marked {
         rec.log_static(
@@ -275,4 +289,55 @@ pub fn log_heatmap(
         )?;
     }
     Ok(())
+}
+
+/// The designs of one configuration at one scale of a sweep, with the network's probabilities.
+pub fn sweep_dots(model: &Model, lines: &[CsvLine], config: Configuration, scale: f64) -> Vec<Dot> {
+    let rows: Vec<&CsvLine> = lines
+        .iter()
+        .filter(|l| l.point.on_slice(config, scale))
+        .collect();
+    let points: Vec<DesignPoint> = rows.iter().map(|l| l.point).collect();
+    let p = model.predict_designs(&points);
+    rows.iter()
+        .zip(p)
+        .map(|(l, p)| Dot {
+            point: l.point,
+            engaged: l.engaged,
+            probability: p,
+        })
+        .collect()
+}
+
+/// The shipped network's engagement map for the scene's configuration, with the scene's design
+/// marked, when the scene belongs to the source's study (the networks know nothing else).
+/// Returns whether it was logged.
+pub fn log_engagement_map(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<bool> {
+    if !study::contains(&scenario.system)? {
+        return Ok(false);
+    }
+    let design = scenario.design();
+    let model = study::shipped_model(design.config)?;
+    let grid = ProbabilityGrid::predict(
+        &model,
+        study::PRELOAD_RANGE_N,
+        study::MASS_RANGE_KG,
+        design.scale,
+        200,
+    );
+    let dots = sweep_dots(&model, &study::source_grid()?, design.config, design.scale);
+    let prob = model.predict_designs(&[design])[0];
+    let label = format!(
+        "this scene: F_pre = {} N, m = {} kg, p = {prob:.2}",
+        fmt_num(design.preload),
+        fmt_num(design.mass)
+    );
+    log_heatmap(
+        rec,
+        super::paths::HEATMAP,
+        &grid,
+        &dots,
+        Some((design.preload, design.mass, label)),
+    )?;
+    Ok(true)
 }

@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rerun::RecordingStream;
 
+use crate::atomic;
+
 /// Recording destination chosen on the command line.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Output {
@@ -27,15 +29,6 @@ pub struct Recording {
     file: Option<(PathBuf, PathBuf)>,
 }
 
-/// The temporary name a recording is written under until it is complete.
-pub fn partial_path(target: &Path) -> PathBuf {
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    target.with_file_name(format!(".{name}.partial-{}", std::process::id()))
-}
-
 impl Recording {
     /// Opens the destination; `None` for [`Output::None`].
     pub fn open(
@@ -47,7 +40,8 @@ impl Recording {
         let (rec, file) = match output {
             Output::None => return Ok(None),
             Output::Save(path) => {
-                let tmp = partial_path(path);
+                atomic::ensure_folder(path)?;
+                let tmp = atomic::partial_path(path);
                 let rec = builder.save(&tmp).with_context(|| {
                     format!("cannot write a recording next to {}", path.display())
                 })?;
@@ -85,9 +79,7 @@ impl Recording {
         self.rec.disconnect();
         drop(self.rec);
         if let Some((tmp, target)) = &self.file {
-            std::fs::rename(tmp, target).with_context(|| {
-                format!("cannot move the finished recording to {}", target.display())
-            })?;
+            atomic::commit(tmp, target)?;
         }
         Ok(())
     }
@@ -97,7 +89,7 @@ impl Recording {
         self.rec.disconnect();
         drop(self.rec);
         if let Some((tmp, _)) = &self.file {
-            let _ = std::fs::remove_file(tmp);
+            atomic::discard(tmp);
         }
     }
 }
@@ -134,15 +126,4 @@ pub fn send_layout(
             },
         )
         .context("sending the blueprint")
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so the
-/// file is complete or absent.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = partial_path(path);
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}", path.display())
-    })
 }

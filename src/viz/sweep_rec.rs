@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use crate::design::DesignPoint;
 use rerun::blueprint::{
     Blueprint, Grid, Spatial2DView, Spatial3DView, TextDocumentView, TimeSeriesView,
 };
@@ -52,24 +53,27 @@ fn unique(mut v: Vec<f64>) -> Vec<f64> {
     v
 }
 
-/// A design's place and speeds in a grid: (preload N, mass kg, full-engagement rpm or NaN,
-/// contact rpm or NaN).
-type Cell = (f64, f64, f64, f64);
+/// A design on a map with its speeds, rpm (NaN where unknown or never reached).
+struct GridCell {
+    point: DesignPoint,
+    full_rpm: f64,
+    contact_rpm: f64,
+}
 
-fn surface_of(cells: &[Cell]) -> Option<Surface> {
+fn surface_of(cells: &[GridCell]) -> Option<Surface> {
     if cells.is_empty() {
         return None;
     }
-    let preloads = unique(cells.iter().map(|c| c.0).collect());
-    let masses = unique(cells.iter().map(|c| c.1).collect());
+    let preloads = unique(cells.iter().map(|c| c.point.preload).collect());
+    let masses = unique(cells.iter().map(|c| c.point.mass).collect());
     let (np, nm) = (preloads.len(), masses.len());
     let mut full = vec![f64::NAN; np * nm];
     let mut contact = vec![f64::NAN; np * nm];
-    for &(pre, m, f, c) in cells {
-        let i = preloads.iter().position(|p| *p == pre)?;
-        let j = masses.iter().position(|x| *x == m)?;
-        full[i * nm + j] = f;
-        contact[i * nm + j] = c;
+    for c in cells {
+        let i = preloads.iter().position(|p| *p == c.point.preload)?;
+        let j = masses.iter().position(|x| *x == c.point.mass)?;
+        full[i * nm + j] = c.full_rpm;
+        contact[i * nm + j] = c.contact_rpm;
     }
     Some(Surface {
         preloads,
@@ -80,17 +84,13 @@ fn surface_of(cells: &[Cell]) -> Option<Surface> {
 }
 
 fn surface(rows: &[SweepRow], config: Configuration, scale: f64) -> Option<Surface> {
-    let cells: Vec<Cell> = rows
+    let cells: Vec<GridCell> = rows
         .iter()
-        .filter(|r| r.point.config == config && r.point.scale == scale)
-        .map(|r| {
-            let full = r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w));
-            (
-                r.point.preload,
-                r.point.mass,
-                full,
-                rad_s_to_rpm(r.contact_speed),
-            )
+        .filter(|r| r.point.on_slice(config, scale))
+        .map(|r| GridCell {
+            point: r.point,
+            full_rpm: r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w)),
+            contact_rpm: rad_s_to_rpm(r.contact_speed),
         })
         .collect();
     surface_of(&cells)
@@ -102,19 +102,16 @@ pub fn log_csv_speed_map(
     rec: &RecordingStream,
     path: &str,
     lines: &[crate::sweep::CsvLine],
-    config: &str,
+    config: Configuration,
     scale: f64,
 ) -> anyhow::Result<()> {
-    let cells: Vec<Cell> = lines
+    let cells: Vec<GridCell> = lines
         .iter()
-        .filter(|l| l.key.0 == config && (l.key.3 - scale).abs() < 1e-12)
-        .map(|l| {
-            (
-                l.key.1,
-                l.key.2,
-                l.full_engagement_rpm.unwrap_or(f64::NAN),
-                f64::NAN,
-            )
+        .filter(|l| l.point.on_slice(config, scale))
+        .map(|l| GridCell {
+            point: l.point,
+            full_rpm: l.full_engagement_rpm.unwrap_or(f64::NAN),
+            contact_rpm: f64::NAN,
         })
         .collect();
     let Some(s) = surface_of(&cells) else {

@@ -1,51 +1,31 @@
-use std::path::Path;
-
 use clutchsim::physics::Configuration;
-use clutchsim::scene::Scenario;
-use clutchsim::surrogate::Model;
 
 use super::{clutchsim, scene, text};
 
 #[test]
 fn shipped_models_agree_with_a_fresh_simulation() {
     // Designs inside the source grid's bounds but off its points, labelled by simulating them.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let s = Scenario::load(&root.join("scenes/scooter_config_a.toml"), &[]).expect("scene");
-    let mut state: u64 = 7;
-    let mut next = move || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    for config in Configuration::ALL {
-        let path = root.join(format!(
-            "assets/model_config_{}.safetensors",
-            config.name().to_lowercase()
-        ));
-        let model = Model::load(&path).expect("shipped model loads");
+    // The shipped models come from the binary (no assets/ folder needed).
+    let s = clutchsim::study::scene().expect("scene");
+    for (seed, config) in [(7, Configuration::A), (8, Configuration::B)] {
+        let model = clutchsim::study::shipped_model(config).expect("shipped model loads");
         model
-            .ensure_configuration(config.name(), false)
+            .ensure_configuration(config, false)
             .expect("trained for this configuration");
-        let (mut agree, n) = (0, 60);
-        for _ in 0..n {
-            let (f, m, g) = (
-                22.5 + 652.5 * next(),
-                0.01 + 0.14 * next(),
-                0.95 + 0.05 * next(),
-            );
-            let p = clutchsim::sweep::DesignPoint {
-                config,
-                preload: f,
-                mass: m,
-                scale: g,
-            };
-            let row = clutchsim::sweep::evaluate(&s, &p).expect("simulates");
-            if (model.predict(f, m, g) >= 0.5) == row.full_engagement.is_some() {
-                agree += 1;
-            }
-        }
-        assert!(agree >= n - 2, "configuration {config}: {agree}/{n} agree");
+        let designs = clutchsim::study::random_designs(60, seed, config);
+        let p = model.predict_designs(&designs);
+        let agree = designs
+            .iter()
+            .zip(&p)
+            .filter(|(d, p)| {
+                let row = clutchsim::sweep::evaluate(&s, d).expect("simulates");
+                (**p >= 0.5) == row.full_engagement.is_some()
+            })
+            .count();
+        assert!(
+            agree >= designs.len() - 2,
+            "configuration {config}: {agree}/60 agree"
+        );
     }
 }
 
