@@ -519,6 +519,15 @@ mod tests {
     }
 
     #[test]
+    fn a_cancelled_sweep_stops_with_interrupted() {
+        let scene = scooter();
+        let pts = grid(&[Configuration::A], &[60.0, 135.0], &[0.1], &[1.0]);
+        let cancelled = AtomicBool::new(true);
+        let r = run(&scene, &pts, 1, &|| {}, &cancelled);
+        assert!(matches!(r, Err(SweepError::Interrupted)), "{r:?}");
+    }
+
+    #[test]
     fn contact_speed_column_is_the_clutch_model() {
         let scene = scooter();
         let p = DesignPoint {

@@ -69,7 +69,9 @@ pub(super) fn record(r: &RawRecord, ck: &Checker) -> Result<RecordSettings, Scen
         event_rate_hz: ck.check(
             T,
             "event_rate_hz",
-            r.event_rate_hz.unwrap_or(d.frames.event_rate_hz),
+            // Dense windows are never sparser than the regular frames.
+            r.event_rate_hz
+                .unwrap_or(d.frames.event_rate_hz.max(rate_hz)),
             |x| x >= rate_hz && x <= 1e5,
             "rate_hz to 100000",
         )?,

@@ -1,5 +1,5 @@
 use super::*;
-use crate::physics::{Configuration, Gearbox};
+use crate::physics::{Configuration, Drive, Gearbox};
 
 fn parse(text: &str) -> Result<Scenario, SceneError> {
     Scenario::parse(Path::new("test.toml"), text, &[])
@@ -105,4 +105,94 @@ fn explicit_spring_extension_replaces_the_linkage() {
     assert!(e.to_string().contains("not both"), "{e}");
     let e = parse("[gearbox]\nfirst_ratio = 3\nsecond_ratio = 4\n").expect_err("n2 >= n1");
     assert!(e.to_string().contains("gearbox.second_ratio"), "{e}");
+}
+
+#[test]
+fn overrides_reach_into_arrays_of_tables() {
+    let text = "[load]\nkind = \"phases\"\n[[load.phases]]\nduration_s = 8\ninput_torque_nm = 80\nload_torque_nm = 30\n[[load.phases]]\nduration_s = 8\ninput_torque_nm = 0\nload_torque_nm = 250\n";
+    let set = |o: &str| Scenario::parse(Path::new("t.toml"), text, &[o.to_string()]);
+    let s = set("load.phases.1.load_torque_nm=100").expect("valid");
+    let Drive::Phases(p) = &s.system.drive else {
+        panic!("phases expected");
+    };
+    assert_eq!((p[0].load_torque, p[1].load_torque), (30.0, 100.0));
+    let e = set("load.phases.x.load_torque_nm=1").expect_err("no index");
+    assert!(e.to_string().contains("give an index"), "{e}");
+    let e = set("load.phases.9.load_torque_nm=1").expect_err("out of bounds");
+    assert!(e.to_string().contains("has 2 entries"), "{e}");
+    let e = set("load.phases.0=1").expect_err("whole entry");
+    assert!(e.to_string().contains("cannot replace"), "{e}");
+    // A bad value inside an entry names the entry's key.
+    let e = set("load.phases.1.duration_s=-1").expect_err("negative");
+    assert_eq!(e.key.as_deref(), Some("load.phases.1.duration_s"), "{e}");
+}
+
+#[test]
+fn serde_level_errors_name_file_line_and_key() {
+    let cases = [
+        (
+            "[clutch]\nshoes = 4.5\n",
+            2,
+            "clutch.shoes",
+            "4.5 is not a whole number",
+        ),
+        (
+            "[clutch]\nshoe_mass_kg = \"0.1\"\n",
+            2,
+            "clutch.shoe_mass_kg",
+            "is text",
+        ),
+        (
+            "[gearbox]\n\n[load]\nkind = \"phases\"\n",
+            3,
+            "load.phases",
+            "needs at least one",
+        ),
+        (
+            "[clutsh]\nshoes = 3\n",
+            1,
+            "clutsh",
+            "did you mean [clutch]",
+        ),
+        (
+            "[load]\nkind = \"bus\"\n",
+            2,
+            "load.kind",
+            "allowed \"phases\" or \"scooter\"",
+        ),
+    ];
+    for (text, line, key, needle) in cases {
+        let e = parse(text).expect_err(text);
+        assert_eq!((e.line, e.key.as_deref()), (Some(line), Some(key)), "{e}");
+        assert!(e.to_string().contains(needle), "{e}");
+    }
+    let e = Scenario::parse(Path::new("t.toml"), "", &["clutch.shoe_mass_kg=".into()])
+        .expect_err("empty");
+    assert!(e.to_string().contains("no value"), "{e}");
+}
+
+#[test]
+fn a_rule_between_keys_blames_the_key_that_was_changed() {
+    // Regression: --set clutch.drum_radius_mm=47 used to blame body_clearance_mm with
+    // "4.500000000000001 is out of range".
+    let e = Scenario::parse(
+        Path::new("t.toml"),
+        "",
+        &["clutch.drum_radius_mm=47".into()],
+    )
+    .expect_err("too small");
+    assert_eq!(e.key.as_deref(), Some("clutch.drum_radius_mm"), "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("47 is out of range") && msg.contains("= 50.5"),
+        "{msg}"
+    );
+    assert!(msg.ends_with("(set with --set)"), "{msg}");
+    // Written in the file, the same rule blames the file's key, on its line.
+    let e = parse("[clutch]\nbody_clearance_mm = 30\n").expect_err("too large");
+    assert_eq!(
+        (e.key.as_deref(), e.line),
+        (Some("clutch.body_clearance_mm"), Some(2)),
+        "{e}"
+    );
 }

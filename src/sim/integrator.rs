@@ -107,7 +107,8 @@ pub struct Tolerances {
     pub max_step: f64,
 }
 
-/// The stepper's memory between steps: the proposed step size and the FSAL derivative.
+/// The stepper's memory between steps: the proposed step size and its counters. The FSAL
+/// derivative is returned in [`Step::f1`] and handed back by the caller as the next `f0`.
 #[derive(Debug, Clone, Copy)]
 pub struct Dopri5 {
     /// Tolerances and limits.

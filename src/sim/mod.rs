@@ -98,6 +98,9 @@ pub enum Gear {
 }
 
 impl Gear {
+    /// Every mode, in the order of the state lane's colours.
+    pub const ALL: [Gear; 4] = [Gear::Rest, Gear::First, Gear::Shift, Gear::Second];
+
     /// Short label for displays.
     pub fn label(self) -> &'static str {
         match self {
@@ -124,6 +127,14 @@ pub enum ClutchPhase {
 }
 
 impl ClutchPhase {
+    /// Every phase, in the order of the state lane's colours.
+    pub const ALL: [ClutchPhase; 4] = [
+        ClutchPhase::Open,
+        ClutchPhase::Swinging,
+        ClutchPhase::Slipping,
+        ClutchPhase::Locked,
+    ];
+
     /// Short label for displays.
     pub fn label(self) -> &'static str {
         match self {

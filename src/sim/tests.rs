@@ -383,3 +383,79 @@ fn a_braked_input_stops_and_is_held_while_the_driven_shaft_coasts() {
     );
     assert!(r.energy.residual.abs() < 1e-5 * r.energy.input.abs());
 }
+
+#[test]
+fn the_motor_table_segments_are_crossed_as_events_and_its_top_ends_the_run() {
+    // A three-point table (0, 1000, 2000 rpm): the run crosses one segment boundary at
+    // 1000 rpm (a located breakpoint, no event) and ends at the top with operating_limit.
+    let mut s = scene("scooter_config_a.toml");
+    let Drive::Scooter(sc) = &mut s.system.drive else {
+        panic!("scooter drive");
+    };
+    sc.motor = crate::physics::MotorMap {
+        spacing: crate::units::rpm_to_rad_s(1000.0),
+        torque: vec![35.0, 30.0, 20.0],
+    };
+    let mut sink = VecSink::default();
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let last = r.events.last().expect("events");
+    assert_eq!(last.kind, EventKind::OperatingLimit);
+    assert!(
+        (rad_s_to_rpm(last.input_speed) - 2000.0).abs() < 1e-6,
+        "{}",
+        rad_s_to_rpm(last.input_speed)
+    );
+    assert!(
+        last.detail.contains("top of the motor map"),
+        "{}",
+        last.detail
+    );
+    // On each side of 1000 rpm the input torque follows its own segment exactly.
+    let map = |w: f64| {
+        let x = rad_s_to_rpm(w) / 1000.0;
+        if x <= 1.0 {
+            35.0 - 5.0 * x
+        } else {
+            30.0 - 10.0 * (x - 1.0)
+        }
+    };
+    for f in &sink.frames {
+        assert!(
+            (f.input_torque - map(f.input.speed)).abs() < 1e-9,
+            "t {}",
+            f.t
+        );
+    }
+}
+
+#[test]
+fn a_held_input_is_released_when_the_drive_torque_returns() {
+    // Brake the input hard (it stops while the driven shaft coasts: held), then drive it
+    // again: the hold ends (Unhold) and the input turns forward from rest.
+    let mut s = scene("paper_config_a.toml");
+    if let Drive::Phases(p) = &mut s.system.drive {
+        p[1].input_torque = -150.0;
+        p[1].load_torque = 0.0;
+        p.push(TorquePhase {
+            start: 12.0,
+            input_torque: 80.0,
+            load_torque: 0.0,
+        });
+    }
+    let mut sink = VecSink::default();
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let held = sink
+        .frames
+        .iter()
+        .filter(|f| f.t > 8.0 && f.t < 12.0 && f.input.speed == 0.0)
+        .count();
+    assert!(held > 0, "the input is held before 12 s");
+    let after: Vec<&Frame> = sink.frames.iter().filter(|f| f.t > 12.01).collect();
+    assert!(!after.is_empty());
+    assert!(
+        after
+            .iter()
+            .all(|f| f.input.acceleration > 0.0 || f.input.speed > 0.0)
+    );
+    assert!(after.last().expect("frames").input.speed > 0.0);
+}

@@ -87,7 +87,6 @@ pub struct Logger {
     steps: Vec<i64>,
     series: Vec<Series>,
     last_states: Option<(Gear, ClutchPhase, bool)>,
-    rows: u64,
 }
 
 fn v3(p: P2, z: f64) -> [f32; 3] {
@@ -174,7 +173,7 @@ impl Logger {
         rec.log_static(
             p::STATE_GEAR,
             &StateConfiguration::new()
-                .with_values(["rest", "1st gear", "shifting", "2nd gear"])
+                .with_values(Gear::ALL.map(Gear::label))
                 .with_colors([
                     palette::GREY,
                     palette::INPUT,
@@ -185,7 +184,7 @@ impl Logger {
         rec.log_static(
             p::STATE_CLUTCH,
             &StateConfiguration::new()
-                .with_values(["open", "shoes swinging", "slipping", "locked"])
+                .with_values(ClutchPhase::ALL.map(ClutchPhase::label))
                 .with_colors([
                     palette::GREY,
                     palette::SWINGING,
@@ -196,7 +195,7 @@ impl Logger {
         rec.log_static(
             p::STATE_OWC,
             &StateConfiguration::new()
-                .with_values(["locked (1st gear path)", "free (overrunning)"])
+                .with_values([owc_label(true), owc_label(false)])
                 .with_colors([palette::OWC, palette::GREY]),
         )?;
         rec.log_static(
@@ -213,7 +212,6 @@ impl Logger {
             steps: Vec::new(),
             series,
             last_states: None,
-            rows: 0,
         };
         logger.log_static_clutch()?;
         logger.log_gearbox(Gear::Rest, ClutchPhase::Open, true)?;
@@ -392,12 +390,7 @@ impl Logger {
                 rec.log(p::STATE_CLUTCH, &StateChange::single(f.clutch.label()))?;
             }
             if self.last_states.map(|s| s.2) != Some(f.owc_locked) {
-                let s = if f.owc_locked {
-                    "locked (1st gear path)"
-                } else {
-                    "free (overrunning)"
-                };
-                rec.log(p::STATE_OWC, &StateChange::single(s))?;
+                rec.log(p::STATE_OWC, &StateChange::single(owc_label(f.owc_locked)))?;
             }
             self.log_gearbox(f.gear, f.clutch, f.owc_locked)?;
             self.last_states = Some(states);
@@ -426,7 +419,6 @@ impl Logger {
             format!("{}/peak_pressure_mpa", p::PLOT_SHOE).as_str(),
             &Scalars::single(f.shoe.peak_pressure * 1e-6),
         )?;
-        self.rows += 1;
         if self.times.len() >= FLUSH_ROWS {
             self.flush_series()?;
         }
@@ -636,11 +628,6 @@ impl Logger {
         )?;
         Ok(self.rec)
     }
-
-    /// Frames logged so far.
-    pub fn rows(&self) -> u64 {
-        self.rows
-    }
 }
 
 /// A label on the first of `n` instances only, so a batch of arrows carries one label.
@@ -719,4 +706,13 @@ pub fn drain(
         }
     }
     Ok(logger)
+}
+
+/// The one-way clutch's state, as its lane shows it.
+fn owc_label(locked: bool) -> &'static str {
+    if locked {
+        "locked (1st gear path)"
+    } else {
+        "free (overrunning)"
+    }
 }

@@ -59,3 +59,25 @@ pub fn default_selection(summary: &RunSummary) -> Option<(f64, f64)> {
     let margin = 0.15 * (lock.t - start).max(0.2);
     Some(((start - margin).max(0.0), lock.t + margin))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{NullSink, simulate};
+
+    #[test]
+    fn the_recording_opens_on_the_shift_to_the_first_lock_up() {
+        let s = crate::study::scene().expect("valid");
+        let r = simulate(&s.system, &s.sim, &mut NullSink).expect("runs");
+        let t = |k: EventKind| r.events.iter().find(|e| e.kind == k).expect("event").t;
+        let (lo, hi) = default_selection(&r).expect("locks up");
+        let (up, lock) = (t(EventKind::UpshiftStart), t(EventKind::LockUp));
+        assert!(lo < up && up < lock && lock < hi, "{lo} {up} {lock} {hi}");
+        assert!(hi - lo < 2.0 * (lock - up), "a tight window: {lo}..{hi}");
+        // A run that never locks up opens on the whole run (no selection).
+        let mut never = s.clone();
+        never.sim.duration = 1.0;
+        let r = simulate(&never.system, &never.sim, &mut NullSink).expect("runs");
+        assert_eq!(default_selection(&r), None);
+    }
+}

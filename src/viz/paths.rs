@@ -1,5 +1,6 @@
-//! Every entity path and timeline name of a clutchsim recording, in one place. Tests and the
-//! README refer to these; change them only with a note in the README.
+//! The timelines and the top-level entity paths of a clutchsim recording. Tests and the README
+//! refer to these; change them only with a note in the README. The leaves below them (one per
+//! plotted series, shoe or arrow) are named where they are logged.
 
 /// Simulated time (duration).
 pub const TIMELINE_TIME: &str = "sim_time";

@@ -98,10 +98,14 @@ const KEYS: [&str; 12] = [
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
-    /// Any text is either a scene or an error, never a panic.
+    /// Fuzz property: any text is either a scene or an error that names the file, never a
+    /// panic.
     #[test]
-    fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
-        let _ = clutchsim::scene::Scenario::parse(std::path::Path::new("fuzz.toml"), &text, &[]);
+    fn fuzz_scene_parse_does_not_panic(text in "\\PC{0,200}") {
+        match clutchsim::scene::Scenario::parse(std::path::Path::new("fuzz.toml"), &text, &[]) {
+            Ok(s) => prop_assert!(s.system.clutch.contact_speed().is_finite()),
+            Err(e) => prop_assert_eq!(e.file, std::path::PathBuf::from("fuzz.toml")),
+        }
     }
 
     /// Any values of real keys give a valid scene or an error that names the key.
@@ -114,8 +118,23 @@ proptest! {
             Ok(s) => prop_assert!(s.system.clutch.contact_speed().is_finite()),
             Err(e) => {
                 let msg = e.to_string();
-                let leaf = KEYS[k].rsplit('.').next().unwrap_or_default();
-                prop_assert!(msg.contains(leaf) || msg.contains("geometry") || msg.contains("self-locks") || msg.contains("spring"), "{msg}");
+                // The error blames the key that was set, says so, and gives no line (the value
+                // is not in the file) ...
+                if e.key.as_deref() == Some(KEYS[k]) {
+                    prop_assert!(msg.ends_with("(set with --set)"), "{msg}");
+                    prop_assert!(e.line.is_none(), "{msg}");
+                } else {
+                    // ... unless no single key is to blame: a geometry that cannot close or a
+                    // shoe that self-locks, which only these keys can cause.
+                    let whole_clutch = [
+                        "clutch.lining_end_deg", "clutch.drum_radius_mm", "clutch.pin_radius_mm",
+                        "clutch.lining_gap_mm", "clutch.geo_scale", "clutch.mu_static",
+                        "clutch.linkage.rest_length_mm",
+                    ];
+                    prop_assert!(whole_clutch.contains(&KEYS[k]), "{}: blamed {:?}: {msg}", KEYS[k], e.key);
+                    prop_assert_eq!(e.key.as_deref(), Some("clutch"));
+                    prop_assert!(msg.contains("impossible geometry") || msg.contains("self-locks"), "{msg}");
+                }
             }
         }
     }

@@ -114,41 +114,69 @@ fn a_failed_run_leaves_no_recording() {
     );
 }
 
+/// Ctrl-C during a recording exits 130 and deletes the partial file.
+///
+/// The run cannot finish on its own (10^5 simulated seconds at 10 kHz frames), so the signal
+/// always lands mid-run: the test first waits until the partial file exists and is being
+/// written, then interrupts, then checks that nothing is left.
 #[test]
 fn ctrl_c_leaves_no_recording_and_exits_130() {
     let dir = tempfile::tempdir().expect("tempdir");
-    // A slow recording: the scooter at 2 kHz frames takes seconds in a debug build.
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_clutchsim"))
         .args([
             "run",
-            &scene("scooter_config_a.toml"),
+            &scene("paper_config_a.toml"),
             "--save",
             "x.rrd",
             "--set",
-            "record.rate_hz=2000",
+            "sim.duration_s=100000",
+            "--set",
+            "record.rate_hz=10000",
+            "--set",
+            "record.event_rate_hz=10000",
             "-q",
         ])
         .current_dir(dir.path())
         .spawn()
         .expect("starts");
-    // Wait until the partial file exists, then interrupt.
+    let partial = || {
+        std::fs::read_dir(dir.path())
+            .expect("dir")
+            .filter_map(|e| e.ok())
+            .find(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(".x.rrd.partial-")
+            })
+            .and_then(|e| e.metadata().ok())
+            .map(|m| m.len())
+    };
     let t0 = std::time::Instant::now();
-    while std::fs::read_dir(dir.path()).expect("dir").count() == 0 && t0.elapsed().as_secs() < 30 {
+    while partial().is_none_or(|len| len == 0) {
+        assert!(t0.elapsed().as_secs() < 60, "no partial recording appeared");
+        assert!(
+            child.try_wait().expect("polls").is_none(),
+            "the run ended by itself"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(
+        !dir.path().join("x.rrd").exists(),
+        "the final name appears only when complete"
+    );
     let killed = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .expect("kill runs");
     assert!(killed.success());
+    let t_signal = std::time::Instant::now();
     let status = child.wait().expect("exits");
-    if status.success() {
-        // The run beat the signal; then the file must be complete.
-        assert!(dir.path().join("x.rrd").exists());
-        return;
-    }
     assert_eq!(status.code(), Some(130));
+    assert!(
+        t_signal.elapsed().as_secs() < 30,
+        "took {:?} to stop",
+        t_signal.elapsed()
+    );
     let left: Vec<_> = std::fs::read_dir(dir.path()).expect("dir").collect();
     assert!(left.is_empty(), "{left:?}");
 }

@@ -132,3 +132,32 @@ fn design_finds_the_preload_for_a_target_speed() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("no preload"), "{:?}", text(&o));
 }
+
+#[test]
+fn a_sweep_recording_reads_back_with_its_maps_and_series() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    let mut args = vec![
+        "sweep",
+        s.as_str(),
+        "--out",
+        "g.csv",
+        "--save",
+        "g.rrd",
+        "-q",
+        "--configs",
+        "A,B",
+    ];
+    args.extend(GRID);
+    let o = clutchsim(dir.path(), &args);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (rows, _, blueprint) = super::recording::read_back(&dir.path().join("g.rrd"));
+    assert!(blueprint, "a layout is stored");
+    for c in ["A", "B"] {
+        assert!(
+            rows.keys().any(|k| k.starts_with(&format!("/sweep/{c}/"))),
+            "configuration {c}: {:?}",
+            rows.keys().collect::<Vec<_>>()
+        );
+    }
+}
