@@ -266,7 +266,7 @@ impl SetArgs {
 /// `clutchsim clutch`.
 #[derive(Debug, Args)]
 pub struct ClutchArgs {
-    /// Scene file whose [clutch] to characterise.
+    /// Scene file whose `[clutch]` to characterise.
     pub scene: PathBuf,
     /// Shoe-carrier speeds, rpm: a list `0,1000,2500` or a range `start:stop:step`.
     #[arg(long, default_value = "0:8000:500")]

@@ -1,5 +1,5 @@
 //! The scene file as written: TOML tables with units in every key name. Every field is optional;
-//! [`super::validate`] fills the defaults of physics.md and converts to SI.
+//! the scene module fills the defaults of physics.md and converts to SI.
 
 use serde::Deserialize;
 
