@@ -44,6 +44,16 @@ pub fn n_per_mm_to_n_per_m(k: f64) -> f64 {
     k * 1e3
 }
 
+/// Converts a speed in km/h to m/s.
+pub fn km_h_to_m_s(v: f64) -> f64 {
+    v / 3.6
+}
+
+/// Converts a speed in m/s to km/h.
+pub fn m_s_to_km_h(v: f64) -> f64 {
+    v * 3.6
+}
+
 /// Converts a spring rate in N/m to N/mm.
 pub fn n_per_m_to_n_per_mm(k: f64) -> f64 {
     k * 1e-3

@@ -8,10 +8,11 @@ use serde::Serialize;
 
 use super::{Interrupted, RunArgs};
 use crate::scene::Scenario;
+use crate::sim::EventKind;
 use crate::sim::{
     self, Event, FrameSink, NullSink, RunSummary, SimMessage, SinkClosed, StopReason,
 };
-use crate::units::rad_s_to_rpm;
+use crate::units::{m_s_to_km_h, rad_s_to_rpm};
 use crate::viz::logger::{self, Logger};
 use crate::viz::output::{Output, Recording};
 
@@ -59,6 +60,93 @@ struct JsonSummary {
     energy_j: sim::Energy,
     steps: u64,
     frames_logged: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cycle: Option<JsonCycle>,
+}
+
+/// The `cycle` object of a drive cycle's summary (SI except where the name says otherwise).
+#[derive(Serialize)]
+struct JsonCycle {
+    trace: String,
+    duration_s: f64,
+    distance_km: f64,
+    trace_distance_km: f64,
+    speed_error_rms_km_h: f64,
+    speed_error_max_km_h: f64,
+    time_missed_s: f64,
+    upshifts: usize,
+    lock_ups: usize,
+    break_aways: usize,
+    downshifts: usize,
+    stops: usize,
+    slip_time_s: f64,
+    clutch_heat_j: f64,
+    brake_work_j: f64,
+    energy_per_km_j: f64,
+}
+
+impl JsonCycle {
+    fn of(s: &RunSummary) -> Option<Self> {
+        let c = s.cycle.as_ref()?;
+        let count = |k: EventKind| s.events.iter().filter(|e| e.kind == k).count();
+        let km = c.distance / 1e3;
+        Some(JsonCycle {
+            trace: c.trace.clone(),
+            duration_s: c.duration,
+            distance_km: km,
+            trace_distance_km: c.trace_distance / 1e3,
+            speed_error_rms_km_h: m_s_to_km_h(c.speed_error_rms),
+            speed_error_max_km_h: m_s_to_km_h(c.speed_error_max),
+            time_missed_s: c.time_missed,
+            upshifts: count(EventKind::UpshiftStart),
+            lock_ups: count(EventKind::LockUp),
+            break_aways: count(EventKind::BreakAway),
+            downshifts: count(EventKind::Downshift),
+            stops: count(EventKind::VehicleStop),
+            slip_time_s: c.slip_time,
+            clutch_heat_j: s.energy.clutch_heat,
+            brake_work_j: c.brake_work,
+            energy_per_km_j: if km > 0.0 { s.energy.input / km } else { 0.0 },
+        })
+    }
+
+    /// The cycle's figures as a short table for people.
+    fn table(&self, c: &sim::CycleSummary) -> String {
+        let mut t = format!(
+            "cycle {}: {:.1} s, {:.3} km ridden of {:.3} km traced\n",
+            self.trace, self.duration_s, self.distance_km, self.trace_distance_km
+        );
+        t += &format!(
+            "  speed error      RMS {:.2} km/h, max {:.2} km/h; off the trace (> {:.1} km/h) for {:.1} s\n",
+            self.speed_error_rms_km_h,
+            self.speed_error_max_km_h,
+            m_s_to_km_h(c.trace_tolerance),
+            self.time_missed_s
+        );
+        t += &format!(
+            "  shifts           {} upshifts, {} lock-ups, {} break-aways, {} downshifts, {} stops\n",
+            self.upshifts, self.lock_ups, self.break_aways, self.downshifts, self.stops
+        );
+        t += &format!(
+            "  clutch           slipping {:.1} s, heat {:.1} kJ\n",
+            self.slip_time_s,
+            self.clutch_heat_j / 1e3
+        );
+        t += &format!(
+            "  energy           {:.0} kJ/km drawn; brakes took {:.1} kJ",
+            self.energy_per_km_j / 1e3,
+            self.brake_work_j / 1e3
+        );
+        if self.time_missed_s > 0.0 {
+            t += &format!(
+                "\n  the vehicle cannot follow the whole trace: it asks for up to {:.2} m/s², and the rider was more than {:.1} km/h off for {:.1} s",
+                c.trace_max_acceleration,
+                m_s_to_km_h(c.trace_tolerance),
+                self.time_missed_s
+            );
+        }
+        t
+    }
 }
 
 /// The summary JSON of a run.
@@ -82,6 +170,7 @@ pub fn summary_json(s: &RunSummary) -> serde_json::Result<String> {
         energy_j: s.energy,
         steps: s.steps,
         frames_logged: s.frames,
+        cycle: JsonCycle::of(s),
     };
     serde_json::to_string_pretty(&j)
 }
@@ -133,9 +222,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         }
         let e = &summary.energy;
         eprintln!(
-            "energy: input {:.1} J, load {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
-            e.input, e.load, e.kinetic_change, e.clutch_heat, e.residual
+            "energy: input {:.1} J, load {:.1} J, brake {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
+            e.input, e.load, e.brake, e.kinetic_change, e.clutch_heat, e.residual
         );
+        if let (Some(j), Some(c)) = (JsonCycle::of(&summary), &summary.cycle) {
+            eprintln!("{}", j.table(c));
+        }
         if let Output::Save(path) = &output {
             eprintln!("wrote {} ({} frames)", path.display(), summary.frames);
         }

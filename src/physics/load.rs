@@ -206,6 +206,8 @@ pub enum Drive {
     Phases(Vec<TorquePhase>),
     /// The electric-scooter drive.
     Scooter(Scooter),
+    /// The scooter ridden over a speed trace.
+    Cycle(Box<super::cycle::Cycle>),
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! The physics core: pure functions and plain data in SI units. No IO, threads or Rerun here.
 
 pub mod clutch;
+pub mod cycle;
 pub mod gearbox;
 pub mod load;
 
@@ -8,5 +9,6 @@ pub use clutch::{
     Clutch, ClutchError, ClutchParams, Corrections, Friction, Linkage, ShoeAction, ShoeLoads,
     SpringExtension, limits,
 };
+pub use cycle::{Cycle, Rider, SpeedTrace};
 pub use gearbox::{Configuration, Gearbox, GearboxError};
 pub use load::{Drive, MotorMap, Scooter, TorquePhase};

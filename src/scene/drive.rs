@@ -32,7 +32,7 @@ pub(super) fn drive(
             .map_err(|m: String| ck.error("gearbox", "configuration", m))?,
     };
     let mut gearbox = match load {
-        Some(RawLoad::Scooter(_)) => Gearbox::scooter(f64::NAN),
+        Some(RawLoad::Scooter(_) | RawLoad::Cycle(_)) => Gearbox::scooter(f64::NAN),
         _ => Gearbox::paper(),
     };
     if let Some(n1) = g.first_ratio {
@@ -48,10 +48,28 @@ pub(super) fn drive(
         ),
         Some(RawLoad::Phases { phases }) => phases_of(phases, ck)?,
         Some(RawLoad::Scooter(sc)) => {
+            if let Some(key) = super::cycle::CYCLE_KEYS
+                .iter()
+                .find(|k| ck.in_file(LOAD, k) || ck.set_on_cli(&format!("{LOAD}.{k}")))
+            {
+                return Err(ck.error(
+                    LOAD,
+                    key,
+                    "belongs to kind = \"cycle\" (a rider following a trace), not to kind = \"scooter\"".into(),
+                ));
+            }
             let (scooter, inertia) = scooter_of(sc, gearbox.second_ratio, ck)?;
             gearbox.input_inertia = inertia;
             gearbox.driven_inertia = inertia;
             (Drive::Scooter(scooter), Scooter::PAPER_DURATION_S)
+        }
+        Some(RawLoad::Cycle(sc)) => {
+            let (scooter, inertia) = scooter_of(sc, gearbox.second_ratio, ck)?;
+            gearbox.input_inertia = inertia;
+            gearbox.driven_inertia = inertia;
+            let cycle = super::cycle::cycle(sc, scooter, ck)?;
+            let duration = cycle.trace.span().1;
+            (Drive::Cycle(Box::new(cycle)), duration)
         }
     };
     if let Some(i) = g.input_inertia_kg_m2 {

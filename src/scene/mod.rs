@@ -6,6 +6,7 @@
 //! exactly like the file.
 
 mod clutch;
+pub mod cycle;
 mod drive;
 mod options;
 pub mod raw;
@@ -502,13 +503,18 @@ impl Checker<'_> {
         }
     }
 
+    /// The scene file's path (relative files in it are found beside it).
+    pub(super) fn scene_path(&self) -> &Path {
+        self.path
+    }
+
     /// Whether `table.key` was set with `--set`.
-    fn set_on_cli(&self, dotted: &str) -> bool {
+    pub(super) fn set_on_cli(&self, dotted: &str) -> bool {
         self.set_keys.contains(&dotted)
     }
 
     /// Whether `table.key` is written in the file.
-    fn in_file(&self, table: &str, key: &str) -> bool {
+    pub(super) fn in_file(&self, table: &str, key: &str) -> bool {
         find_key_line(self.source, (!table.is_empty()).then_some(table), key).is_some()
     }
 

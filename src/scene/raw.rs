@@ -81,7 +81,7 @@ pub struct RawGearbox {
     pub driven_inertia_kg_m2: Option<f64>,
 }
 
-/// `[load]`: `kind = "phases"` or `kind = "scooter"`.
+/// `[load]`: `kind = "phases"`, `kind = "scooter"` or `kind = "cycle"`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)]
@@ -91,9 +91,11 @@ pub enum RawLoad {
         phases: Vec<RawPhase>,
     },
     Scooter(Box<RawScooter>),
+    Cycle(Box<RawScooter>),
 }
 
-/// `[load]` with `kind = "scooter"`: the source's electric-scooter drive.
+/// `[load]` with `kind = "scooter"` (the source's electric-scooter drive) or `kind = "cycle"`
+/// (the same scooter ridden over a speed trace, with the rider's keys).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
@@ -112,6 +114,12 @@ pub struct RawScooter {
     pub motor_inertia_kg_m2: Option<f64>,
     pub rear_wheel_inertia_kg_m2: Option<f64>,
     pub front_wheel_inertia_kg_m2: Option<f64>,
+    pub trace: Option<String>,
+    pub driver_kp_per_km_h: Option<f64>,
+    pub driver_ki_per_m: Option<f64>,
+    pub driver_preview_s: Option<f64>,
+    pub brake_max_torque_nm: Option<f64>,
+    pub trace_tolerance_km_h: Option<f64>,
 }
 
 /// `[[load.phases]]`: constant torques for a while.

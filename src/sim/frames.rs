@@ -8,7 +8,12 @@ use std::collections::VecDeque;
 
 use super::integrator::{State, Step};
 use super::machine::{Ctx, Mode, Model};
-use super::{ClutchPhase, Energy, Frame, FrameRate, Gear, Shaft, ShoeFrame};
+use super::{
+    ClutchPhase, Energy, Frame, FrameRate, Gear, RiderFrame, RiderState, Shaft, ShoeFrame,
+};
+
+/// A trace slope above this (m/s²) shows the rider as accelerating rather than cruising.
+const ACCELERATING_M_S2: f64 = 0.1;
 use crate::physics::Configuration;
 
 /// The sampler's memory: queued steps, open event windows and the shoes' last swing angle.
@@ -109,7 +114,7 @@ impl FrameSampler {
     ) -> Frame {
         let sys = model.sys;
         let clutch = &sys.clutch;
-        let d = model.dynamics(ctx, y);
+        let d = model.dynamics(ctx, t, y);
         let w_s = model.carrier_speed(y);
         let slip = y[1] - y[3];
         let direction = ctx.mode.slip_direction(d.tau_req);
@@ -189,6 +194,33 @@ impl FrameSampler {
                 centrifugal_force: loads.centrifugal_force,
             },
             energy: Energy::of_state(&sys.gearbox, y),
+            rider: model.rider(ctx, t, y).map(|r| RiderFrame {
+                trace_speed: r.trace_speed,
+                speed: r.speed,
+                error: r.error,
+                throttle: if ctx.rider.braking {
+                    0.0
+                } else {
+                    r.command.max(0.0)
+                },
+                brake: if ctx.rider.braking {
+                    (-r.command).max(0.0)
+                } else {
+                    0.0
+                },
+                state: if ctx.mode == Mode::Rest {
+                    RiderState::Stopped
+                } else if ctx.rider.braking {
+                    RiderState::Braking
+                } else if model
+                    .cycle()
+                    .is_some_and(|c| c.trace.slope(ctx.phase, t) > ACCELERATING_M_S2)
+                {
+                    RiderState::Accelerating
+                } else {
+                    RiderState::Cruising
+                },
+            }),
         }
     }
 }

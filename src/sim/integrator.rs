@@ -4,8 +4,9 @@
 //! Small and allocation-free: the state is a fixed-size array. The caller owns the step loop,
 //! so it can clip steps at breakpoints and locate events on the dense output.
 
-/// Number of state components: θ1, ω1, θ2, ω2, input work, load work, clutch heat.
-pub const N: usize = 7;
+/// Number of state components: θ1, ω1, θ2, ω2, input work, road-load work, clutch heat, the
+/// rider's integral of the speed error, brake work, and the integral of the squared error.
+pub const N: usize = 10;
 
 /// The integrated state vector.
 pub type State = [f64; N];
@@ -119,6 +120,10 @@ pub struct Dopri5 {
     pub evaluations: u64,
     /// Steps rejected so far.
     pub rejected: u64,
+    /// How many leading components the error estimate controls (the rest ride along). A model
+    /// that leaves trailing components at zero passes its own count, so its steps do not
+    /// depend on the size of the state array.
+    pub controlled: usize,
 }
 
 /// The step size fell below what floating point can resolve.
@@ -148,6 +153,7 @@ impl Dopri5 {
             h: h0.min(tol.max_step),
             evaluations: 0,
             rejected: 0,
+            controlled: N,
         }
     }
 
@@ -191,13 +197,13 @@ impl Dopri5 {
             self.evaluations += 6;
 
             let mut err2 = 0.0;
-            for i in 0..N {
+            for i in 0..self.controlled {
                 let e = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let sc = self.tol.atol + self.tol.rtol * y[i].abs().max(y1[i].abs());
                 err2 += (e / sc) * (e / sc);
             }
-            let err = (err2 / N as f64).sqrt();
+            let err = (err2 / self.controlled as f64).sqrt();
             if !err.is_finite() {
                 self.rejected += 1;
                 h *= 0.1;

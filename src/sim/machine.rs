@@ -7,7 +7,7 @@
 
 use super::integrator::State;
 use super::{EventKind, StopReason, System};
-use crate::physics::{Drive, Friction};
+use crate::physics::{Cycle, Drive, Friction, Scooter};
 use crate::units::rad_s_to_rpm;
 
 /// Gearbox mode with its frozen slip direction.
@@ -42,8 +42,29 @@ impl Mode {
 pub(super) struct Ctx {
     pub mode: Mode,
     pub on_drum: bool,
+    /// The torque phase, or the trace segment at t on a cycle.
     pub phase: usize,
     pub motor_segment: usize,
+    /// The rider's state on a cycle (unused otherwise).
+    pub rider: RiderCtx,
+}
+
+/// The rider's frozen sub-states: which pedal, whether the command saturates, which side of
+/// zero the feedforward is on, whether the vehicle is off the trace, and the hold at a stop.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct RiderCtx {
+    /// The trace segment at t + t_preview.
+    pub preview_segment: usize,
+    /// Braking (u < 0) rather than on the throttle.
+    pub braking: bool,
+    /// +1 when u saturates at 1, −1 at −1, 0 when free.
+    pub saturated: i8,
+    /// The feedforward asks for a forward force (throttle side).
+    pub ff_drive: bool,
+    /// |v − v_trace| exceeds the tolerance.
+    pub missing: bool,
+    /// At a stop with the trace ahead at rest: the brake is held, the integral frozen.
+    pub hold: bool,
 }
 
 /// A condition of the context; positive while the context holds, its crossing to ≤ 0 is the
@@ -60,9 +81,22 @@ pub(super) enum Guard {
     BreakAway,
     Stop,
     Unhold,
+    /// A cycle's vehicle starts from rest.
+    Start,
+    /// The rider's command crosses zero (throttle ↔ brake).
+    Pedal,
+    /// The command reaches +1 or −1 (free → saturated).
+    SaturateHigh,
+    SaturateLow,
+    /// The command returns inside (−1, 1).
+    Unsaturate,
+    /// The feedforward force crosses zero.
+    Feedforward,
+    /// |v − v_trace| crosses the tolerance.
+    Miss,
 }
 
-pub(super) const ALL_GUARDS: [Guard; 10] = [
+pub(super) const ALL_GUARDS: [Guard; 17] = [
     Guard::Shoe,
     Guard::MotorUp,
     Guard::MotorDown,
@@ -73,18 +107,39 @@ pub(super) const ALL_GUARDS: [Guard; 10] = [
     Guard::BreakAway,
     Guard::Stop,
     Guard::Unhold,
+    Guard::Start,
+    Guard::Pedal,
+    Guard::SaturateHigh,
+    Guard::SaturateLow,
+    Guard::Unsaturate,
+    Guard::Feedforward,
+    Guard::Miss,
 ];
 
 /// Torques and accelerations in a context.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Dynamics {
     pub t_in: f64,
+    /// The load at the output: road load plus the wheel brake, N·m.
     pub t_out: f64,
+    /// The wheel brake's part of t_out, N·m.
+    pub t_brake: f64,
     pub tau_c: f64,
     pub alpha1: f64,
     pub alpha2: f64,
     pub lambda: f64,
     pub tau_req: f64,
+}
+
+impl RiderCtx {
+    /// Holds the brake at a stop (or lets go of it): full brake, no saturation to track.
+    fn set_hold(&mut self, hold: bool) {
+        self.hold = hold;
+        if hold {
+            self.braking = true;
+            self.saturated = 0;
+        }
+    }
 }
 
 /// What a located guard crossing (or a violated condition after a change of context) does.
@@ -105,31 +160,142 @@ pub(super) struct Model<'a> {
     pub sys: &'a System,
 }
 
+/// What the rider does at an instant (see `physics::cycle`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct RiderOut {
+    /// v_trace(t), m/s.
+    pub trace_speed: f64,
+    /// v, m/s.
+    pub speed: f64,
+    /// e = v_trace − v, m/s.
+    pub error: f64,
+    /// The feedforward force at the wheel, N.
+    pub ff_force: f64,
+    /// The command before saturation.
+    pub unsaturated: f64,
+    /// The command in [−1, 1].
+    pub command: f64,
+}
+
 impl Model<'_> {
     pub fn initial_ctx(&self) -> Ctx {
-        let motor_segment = match &self.sys.drive {
-            Drive::Scooter(s) => s.motor.segment(0.0),
-            Drive::Phases(_) => 0,
-        };
-        Ctx {
+        let motor_segment = self.scooter().map_or(0, |s| s.motor.segment(0.0));
+        let mut ctx = Ctx {
             mode: Mode::Rest,
             on_drum: false,
             phase: 0,
             motor_segment,
+            rider: RiderCtx::default(),
+        };
+        if let Some(c) = self.cycle() {
+            ctx.phase = c.trace.segment(0.0);
+            ctx.rider.preview_segment = c.trace.segment(c.rider.preview);
+            ctx.rider
+                .set_hold(c.stopped(ctx.phase, ctx.rider.preview_segment));
         }
+        ctx
+    }
+
+    /// The drive cycle, if this is one.
+    pub fn cycle(&self) -> Option<&Cycle> {
+        match &self.sys.drive {
+            Drive::Cycle(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The scooter (of the scooter drive or a cycle), if there is one.
+    pub fn scooter(&self) -> Option<&Scooter> {
+        match &self.sys.drive {
+            Drive::Scooter(s) => Some(s),
+            Drive::Cycle(c) => Some(&c.scooter),
+            Drive::Phases(_) => None,
+        }
+    }
+
+    /// How many leading state components the integrator controls: the cycle's rider adds its
+    /// integral, the brake work and the squared error.
+    pub fn controlled_states(&self) -> usize {
+        if self.cycle().is_some() { 10 } else { 7 }
     }
 
     pub fn carrier_speed(&self, y: &State) -> f64 {
         self.sys.config.carrier_speed(y[1], y[3])
     }
 
-    pub fn torques(&self, ctx: &Ctx, y: &State) -> (f64, f64) {
+    /// The rider's command in context `ctx` at (t, y); `None` unless this is a cycle.
+    pub fn rider(&self, ctx: &Ctx, t: f64, y: &State) -> Option<RiderOut> {
+        let c = self.cycle()?;
+        let g = &self.sys.gearbox;
+        let s = &c.scooter;
+        let r_r = s.rear_wheel_radius;
+        let w_out = y[3] / g.second_ratio;
+        let speed = r_r * w_out;
+        let trace_speed = c.trace.speed_on(ctx.phase, t);
+        let error = trace_speed - speed;
+        // The current ratio, read from the shafts (n1 in first gear, n2 in second, between
+        // while shifting, n1 at rest), and the model's inertia referred to the wheel at that
+        // ratio, (I1·n_eff² + I2·n2²)/r_r²: both continuous across gear changes, so the
+        // command does not jump when the mode does.
+        let ratio = if ctx.mode == Mode::Rest || w_out <= 0.0 {
+            g.first_ratio
+        } else {
+            (y[1] / w_out).clamp(g.second_ratio, g.first_ratio)
+        };
+        let inertia = g.input_inertia * ratio * ratio + g.driven_inertia * g.second_ratio.powi(2);
+        let slope = c
+            .trace
+            .slope(ctx.rider.preview_segment, t + c.rider.preview);
+        let ff_force = s.load_torque(w_out) / r_r + inertia / (r_r * r_r) * slope;
+        let ff_torque = ff_force * r_r;
+        let ff = if ctx.rider.ff_drive {
+            ff_torque / (ratio * s.motor.torque_on_segment(ctx.motor_segment, y[1]))
+        } else {
+            ff_torque / c.rider.brake_max_torque
+        };
+        let unsaturated = ff + c.rider.kp * error + c.rider.ki * y[7];
+        let command = if ctx.rider.hold {
+            -1.0
+        } else {
+            match ctx.rider.saturated {
+                1 => 1.0,
+                -1 => -1.0,
+                _ => unsaturated,
+            }
+        };
+        Some(RiderOut {
+            trace_speed,
+            speed,
+            error,
+            ff_force,
+            unsaturated,
+            command,
+        })
+    }
+
+    /// (T_in, T_out, T_brake): input torque, load at the output (road load plus brake) and
+    /// the brake's part of it, N·m.
+    pub fn torques(&self, ctx: &Ctx, t: f64, y: &State) -> (f64, f64, f64) {
         match &self.sys.drive {
-            Drive::Phases(p) => (p[ctx.phase].input_torque, p[ctx.phase].load_torque),
+            Drive::Phases(p) => (p[ctx.phase].input_torque, p[ctx.phase].load_torque, 0.0),
             Drive::Scooter(s) => (
                 s.motor.torque_on_segment(ctx.motor_segment, y[1]),
                 s.load_torque(y[3] / self.sys.gearbox.second_ratio),
+                0.0,
             ),
+            Drive::Cycle(c) => {
+                let u = self.rider(ctx, t, y).map_or(0.0, |r| r.command);
+                let road = c.scooter.load_torque(y[3] / self.sys.gearbox.second_ratio);
+                // Each pedal's torque is extended smoothly past u = 0; the Pedal guard cuts
+                // the step there.
+                if ctx.rider.braking {
+                    let brake = -u * c.rider.brake_max_torque;
+                    (0.0, road + brake, brake)
+                } else {
+                    let motor = c.scooter.motor.torque_on_segment(ctx.motor_segment, y[1]);
+                    (u * motor, road, 0.0)
+                }
+            }
         }
     }
 
@@ -158,13 +324,14 @@ impl Model<'_> {
         }
     }
 
-    pub fn dynamics(&self, ctx: &Ctx, y: &State) -> Dynamics {
+    pub fn dynamics(&self, ctx: &Ctx, t: f64, y: &State) -> Dynamics {
         let g = &self.sys.gearbox;
-        let (t_in, t_out) = self.torques(ctx, y);
+        let (t_in, t_out, t_brake) = self.torques(ctx, t, y);
         let (_, tau_req) = g.second_gear(t_in, t_out);
         let mut d = Dynamics {
             t_in,
             t_out,
+            t_brake,
             tau_c: 0.0,
             alpha1: 0.0,
             alpha2: 0.0,
@@ -195,9 +362,15 @@ impl Model<'_> {
         d
     }
 
-    pub fn rhs(&self, ctx: &Ctx, y: &State) -> State {
-        let d = self.dynamics(ctx, y);
-        let out_torque = d.t_out / self.sys.gearbox.second_ratio;
+    pub fn rhs(&self, ctx: &Ctx, t: f64, y: &State) -> State {
+        let d = self.dynamics(ctx, t, y);
+        let n2 = self.sys.gearbox.second_ratio;
+        let out_torque = (d.t_out - d.t_brake) / n2;
+        let (integral_rate, error) = match self.rider(ctx, t, y) {
+            Some(r) if !ctx.rider.hold && ctx.rider.saturated == 0 => (r.error, r.error),
+            Some(r) => (0.0, r.error),
+            None => (0.0, 0.0),
+        };
         [
             y[1],
             d.alpha1,
@@ -206,11 +379,16 @@ impl Model<'_> {
             d.t_in * y[1],
             out_torque * y[3],
             d.tau_c * (y[1] - y[3]),
+            integral_rate,
+            d.t_brake / n2 * y[3],
+            error * error,
         ]
     }
 
     pub fn guard_active(&self, ctx: &Ctx, guard: Guard) -> bool {
-        let scooter = matches!(self.sys.drive, Drive::Scooter(_));
+        let scooter = self.scooter().is_some();
+        let cycle = self.cycle().is_some();
+        let riding = cycle && !ctx.rider.hold;
         match guard {
             Guard::Shoe => true,
             Guard::MotorUp | Guard::MotorDown | Guard::MotorTop => scooter,
@@ -219,11 +397,16 @@ impl Model<'_> {
             Guard::BreakAway => ctx.mode == Mode::Second,
             Guard::Stop => ctx.mode != Mode::Rest,
             Guard::Unhold => ctx.mode == Mode::Held,
+            Guard::Start => cycle && ctx.mode == Mode::Rest,
+            Guard::Pedal | Guard::Feedforward => riding,
+            Guard::SaturateHigh | Guard::SaturateLow => riding && ctx.rider.saturated == 0,
+            Guard::Unsaturate => riding && ctx.rider.saturated != 0,
+            Guard::Miss => cycle,
         }
     }
 
     /// A guard is positive while its context holds; its crossing to ≤ 0 is the transition.
-    pub fn guard(&self, ctx: &Ctx, guard: Guard, y: &State) -> f64 {
+    pub fn guard(&self, ctx: &Ctx, guard: Guard, t: f64, y: &State) -> f64 {
         let clutch = &self.sys.clutch;
         let w_s = self.carrier_speed(y);
         match guard {
@@ -235,7 +418,7 @@ impl Model<'_> {
                 }
             }
             Guard::MotorUp | Guard::MotorDown | Guard::MotorTop => {
-                let Drive::Scooter(s) = &self.sys.drive else {
+                let Some(s) = self.scooter() else {
                     return f64::INFINITY;
                 };
                 let m = &s.motor;
@@ -250,14 +433,14 @@ impl Model<'_> {
                     _ => f64::INFINITY,
                 }
             }
-            Guard::Upshift => self.dynamics(ctx, y).lambda,
+            Guard::Upshift => self.dynamics(ctx, t, y).lambda,
             Guard::LockUp => match ctx.mode {
                 Mode::Shift(s) => s * (y[1] - y[3]),
                 _ => f64::INFINITY,
             },
             Guard::Downshift => self.sys.gearbox.overrun(y[1], y[3]),
             Guard::BreakAway => {
-                let d = self.dynamics(ctx, y);
+                let d = self.dynamics(ctx, t, y);
                 self.static_capacity(ctx, y, sign(d.tau_req)) - d.tau_req.abs()
             }
             Guard::Stop => match ctx.mode {
@@ -267,14 +450,50 @@ impl Model<'_> {
             },
             // Held while the net torque on shaft 1, T_in − τ_c, would turn it backwards.
             Guard::Unhold => {
-                let d = self.dynamics(ctx, y);
+                let d = self.dynamics(ctx, t, y);
                 d.tau_c - d.t_in
+            }
+            // At rest while the first-gear acceleration would be backwards.
+            Guard::Start => {
+                let first = Ctx {
+                    mode: Mode::First,
+                    ..*ctx
+                };
+                -self.dynamics(&first, t, y).alpha1
+            }
+            Guard::Pedal
+            | Guard::SaturateHigh
+            | Guard::SaturateLow
+            | Guard::Unsaturate
+            | Guard::Feedforward
+            | Guard::Miss => {
+                let Some(r) = self.rider(ctx, t, y) else {
+                    return f64::INFINITY;
+                };
+                let u = r.unsaturated;
+                match guard {
+                    Guard::Pedal if ctx.rider.braking => -u,
+                    Guard::Pedal => u,
+                    Guard::SaturateHigh => 1.0 - u,
+                    Guard::SaturateLow => u + 1.0,
+                    Guard::Unsaturate => f64::from(ctx.rider.saturated) * u - 1.0,
+                    Guard::Feedforward if ctx.rider.ff_drive => r.ff_force,
+                    Guard::Feedforward => -r.ff_force,
+                    _ => {
+                        let tol = self.cycle().map_or(f64::INFINITY, |c| c.trace_tolerance);
+                        if ctx.rider.missing {
+                            r.error.abs() - tol
+                        } else {
+                            tol - r.error.abs()
+                        }
+                    }
+                }
             }
         }
     }
 
     /// What the located crossing of `guard` at state `y` in context `before` does.
-    pub fn transition(&self, before: Ctx, y: State, guard: Guard) -> Transition {
+    pub fn transition(&self, before: Ctx, t: f64, y: State, guard: Guard) -> Transition {
         let g = self.sys.gearbox;
         let clutch = &self.sys.clutch;
         let mut out = Transition {
@@ -329,7 +548,7 @@ impl Model<'_> {
                     mode: Mode::Second,
                     ..before
                 };
-                let d = self.dynamics(&stuck, &out.y);
+                let d = self.dynamics(&stuck, t, &out.y);
                 let cap = self.static_capacity(&before, &out.y, sign(d.tau_req));
                 if d.tau_req.abs() < cap {
                     out.ctx = stuck;
@@ -357,7 +576,7 @@ impl Model<'_> {
                     mode: Mode::First,
                     ..before
                 };
-                if self.dynamics(&locked, &locked_y).lambda >= 0.0 {
+                if self.dynamics(&locked, t, &locked_y).lambda >= 0.0 {
                     out.y = locked_y;
                     out.ctx = locked;
                     out.event = Some((
@@ -367,7 +586,7 @@ impl Model<'_> {
                 }
             }
             Guard::BreakAway => {
-                let d = self.dynamics(&before, &y);
+                let d = self.dynamics(&before, t, &y);
                 let cap = self.static_capacity(&before, &y, sign(d.tau_req));
                 out.ctx.mode = Mode::Shift(sign(d.tau_req));
                 let detail = if cap < d.tau_req.abs() {
@@ -394,33 +613,142 @@ impl Model<'_> {
                     out.y[1] = 0.0;
                     out.y[3] = 0.0;
                     out.ctx.mode = Mode::Rest;
+                    if let Some(c) = self.cycle() {
+                        // The rider's integral starts afresh at every stop.
+                        out.y[7] = 0.0;
+                        out.ctx
+                            .rider
+                            .set_hold(c.stopped(before.phase, before.rider.preview_segment));
+                        out.event = Some((
+                            EventKind::VehicleStop,
+                            format!(
+                                "the vehicle stops (trace {:.1} km/h)",
+                                c.trace.speed(t) * 3.6
+                            ),
+                        ));
+                    }
                 }
             },
+            Guard::Start => {
+                out.ctx.mode = Mode::First;
+                out.event = Some((
+                    EventKind::VehicleStart,
+                    "the drive overcomes the road load: the vehicle starts".into(),
+                ));
+            }
+            Guard::Pedal => out.ctx.rider.braking = !before.rider.braking,
+            Guard::SaturateHigh => out.ctx.rider.saturated = 1,
+            Guard::SaturateLow => out.ctx.rider.saturated = -1,
+            Guard::Unsaturate => out.ctx.rider.saturated = 0,
+            Guard::Feedforward => out.ctx.rider.ff_drive = !before.rider.ff_drive,
+            Guard::Miss => {
+                out.ctx.rider.missing = !before.rider.missing;
+                let tol = self.cycle().map_or(0.0, |c| c.trace_tolerance * 3.6);
+                out.event = Some(if out.ctx.rider.missing {
+                    (
+                        EventKind::TraceMissStart,
+                        format!("the speed leaves the trace by more than {tol:.1} km/h"),
+                    )
+                } else {
+                    (
+                        EventKind::TraceMissEnd,
+                        format!("the speed is back within {tol:.1} km/h of the trace"),
+                    )
+                });
+            }
         }
         out
+    }
+
+    /// A cycle's context at a breakpoint of the trace: the segments at t and t + t_preview,
+    /// and the hold at a stop.
+    pub fn at_breakpoint(&self, ctx: &mut Ctx, t: f64) {
+        match self.cycle() {
+            Some(c) => {
+                ctx.phase = c.trace.segment(t);
+                ctx.rider.preview_segment = c.trace.segment(t + c.rider.preview);
+                ctx.rider
+                    .set_hold(c.stopped(ctx.phase, ctx.rider.preview_segment));
+            }
+            None => ctx.phase += 1,
+        }
+    }
+
+    /// Re-derives the rider's sub-states from the values after a change of context, except the
+    /// one whose own guard just fired (its value sits at zero and must not flip back).
+    fn derive_rider(&self, ctx: &mut Ctx, t: f64, y: &State, fired: Option<Guard>) {
+        if self.cycle().is_none() || ctx.rider.hold {
+            return;
+        }
+        // The feedforward's side first: the command depends on it.
+        if fired != Some(Guard::Feedforward) {
+            let probe = Ctx {
+                rider: RiderCtx {
+                    ff_drive: true,
+                    ..ctx.rider
+                },
+                ..*ctx
+            };
+            if let Some(r) = self.rider(&probe, t, y) {
+                ctx.rider.ff_drive = r.ff_force >= 0.0;
+            }
+        }
+        let Some(r) = self.rider(ctx, t, y) else {
+            return;
+        };
+        let u = r.unsaturated;
+        if !matches!(
+            fired,
+            Some(Guard::SaturateHigh | Guard::SaturateLow | Guard::Unsaturate)
+        ) {
+            ctx.rider.saturated = if u >= 1.0 {
+                1
+            } else if u <= -1.0 {
+                -1
+            } else {
+                0
+            };
+        }
+        if fired != Some(Guard::Pedal) {
+            ctx.rider.braking = u < 0.0;
+        }
     }
 
     /// After a change of context (start, load step, event): the silent start from rest, and the
     /// one torque-dependent condition of the new mode that is already violated, if any (its
     /// transition fires at once).
-    pub fn settle(&self, ctx: &mut Ctx, y: &State) -> Option<Guard> {
+    ///
+    /// `fired` is the guard whose transition just happened, if any.
+    pub fn settle(&self, ctx: &mut Ctx, t: f64, y: &State, fired: Option<Guard>) -> Option<Guard> {
+        self.derive_rider(ctx, t, y, fired);
+        if self.cycle().is_some()
+            && fired != Some(Guard::Miss)
+            && self.guard(ctx, Guard::Miss, t, y) < 0.0
+        {
+            // A jump (a breakpoint, speeds equalised at lock-up) took the vehicle across the
+            // tolerance: report it now.
+            return Some(Guard::Miss);
+        }
         match ctx.mode {
             Mode::Rest => {
                 let first = Ctx {
                     mode: Mode::First,
                     ..*ctx
                 };
-                if self.dynamics(&first, y).alpha1 > 0.0 {
+                if self.dynamics(&first, t, y).alpha1 > 0.0 {
+                    if self.cycle().is_some() {
+                        return Some(Guard::Start);
+                    }
                     *ctx = first;
-                    return self.settle(ctx, y);
+                    return self.settle(ctx, t, y, fired);
                 }
                 None
             }
-            Mode::First => (self.dynamics(ctx, y).lambda < 0.0).then_some(Guard::Upshift),
+            Mode::First => (self.dynamics(ctx, t, y).lambda < 0.0).then_some(Guard::Upshift),
             Mode::Second => {
-                (self.guard(ctx, Guard::BreakAway, y) < 0.0).then_some(Guard::BreakAway)
+                (self.guard(ctx, Guard::BreakAway, t, y) < 0.0).then_some(Guard::BreakAway)
             }
-            Mode::Held => (self.guard(ctx, Guard::Unhold, y) < 0.0).then_some(Guard::Unhold),
+            Mode::Held => (self.guard(ctx, Guard::Unhold, t, y) < 0.0).then_some(Guard::Unhold),
             Mode::Shift(_) => None,
         }
     }

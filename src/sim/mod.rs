@@ -164,6 +164,14 @@ pub enum EventKind {
     ShoeRelease,
     /// The run ends: the input passes the top of the motor map, or the time limit.
     OperatingLimit,
+    /// A drive cycle's vehicle comes to rest.
+    VehicleStop,
+    /// A drive cycle's vehicle starts from rest.
+    VehicleStart,
+    /// The speed leaves the trace by more than the tolerance.
+    TraceMissStart,
+    /// The speed is back within the tolerance.
+    TraceMissEnd,
 }
 
 impl EventKind {
@@ -177,6 +185,10 @@ impl EventKind {
             EventKind::Downshift => "downshift",
             EventKind::ShoeRelease => "shoe_release",
             EventKind::OperatingLimit => "operating_limit",
+            EventKind::VehicleStop => "vehicle_stop",
+            EventKind::VehicleStart => "vehicle_start",
+            EventKind::TraceMissStart => "trace_miss_start",
+            EventKind::TraceMissEnd => "trace_miss_end",
         }
     }
 }
@@ -235,13 +247,15 @@ pub struct ShoeFrame {
 pub struct Energy {
     /// ∫ T_in·ω1 dt.
     pub input: f64,
-    /// ∫ T_out·ω_out dt.
+    /// ∫ T_road·ω_out dt: the load (road load on the scooter) at the output.
     pub load: f64,
+    /// ∫ T_brake·ω_out dt: the wheel brake of a drive cycle.
+    pub brake: f64,
     /// Kinetic energy now minus at the start.
     pub kinetic_change: f64,
     /// ∫ τ_c·Δω dt, heat dissipated in the clutch.
     pub clutch_heat: f64,
-    /// input − load − kinetic_change − clutch_heat.
+    /// input − load − brake − kinetic_change − clutch_heat.
     pub residual: f64,
 }
 
@@ -290,6 +304,85 @@ pub struct Frame {
     pub shoe: ShoeFrame,
     /// Energy so far.
     pub energy: Energy,
+    /// The rider, on a drive cycle.
+    pub rider: Option<RiderFrame>,
+}
+
+/// What the rider of a drive cycle does at a frame. SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RiderFrame {
+    /// The trace's speed, m/s.
+    pub trace_speed: f64,
+    /// The vehicle's speed, m/s.
+    pub speed: f64,
+    /// v_trace − v, m/s.
+    pub error: f64,
+    /// Throttle, 0 to 1 of the motor map's torque.
+    pub throttle: f64,
+    /// Brake, 0 to 1 of the wheel brake's torque.
+    pub brake: f64,
+    /// What the rider is doing.
+    pub state: RiderState,
+}
+
+/// The rider's state lane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RiderState {
+    /// On the throttle with the trace rising.
+    Accelerating,
+    /// On the throttle with the trace level or falling gently.
+    Cruising,
+    /// On the brake.
+    Braking,
+    /// At rest.
+    Stopped,
+}
+
+impl RiderState {
+    /// Every state, in the order of the lane's colours.
+    pub const ALL: [RiderState; 4] = [
+        RiderState::Accelerating,
+        RiderState::Cruising,
+        RiderState::Braking,
+        RiderState::Stopped,
+    ];
+
+    /// Short label for displays.
+    pub fn label(self) -> &'static str {
+        match self {
+            RiderState::Accelerating => "accelerating",
+            RiderState::Cruising => "cruising",
+            RiderState::Braking => "braking",
+            RiderState::Stopped => "stopped",
+        }
+    }
+}
+
+/// What a drive cycle's run says about following the trace. SI units.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CycleSummary {
+    /// The trace's name.
+    pub trace: String,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Distance ridden, m.
+    pub distance: f64,
+    /// Distance of the trace over the same time, m.
+    pub trace_distance: f64,
+    /// RMS of v − v_trace over the run, m/s.
+    pub speed_error_rms: f64,
+    /// Largest |v − v_trace|, m/s (sampled five times a step and at every event).
+    pub speed_error_max: f64,
+    /// Time spent more than the tolerance off the trace, s.
+    pub time_missed: f64,
+    /// Time the clutch slipped with its shoes on the drum, s.
+    pub slip_time: f64,
+    /// Work of the wheel brake, J.
+    pub brake_work: f64,
+    /// The largest acceleration the trace asks for, m/s².
+    pub trace_max_acceleration: f64,
+    /// The trace tolerance, m/s.
+    pub trace_tolerance: f64,
 }
 
 /// A run's outcome.
@@ -315,6 +408,8 @@ pub struct RunSummary {
     pub end_time: f64,
     /// Why the run ended.
     pub stop: StopReason,
+    /// How the rider followed the trace, on a drive cycle.
+    pub cycle: Option<CycleSummary>,
 }
 
 /// Why a run ended.
@@ -377,6 +472,9 @@ const STATE_NAMES: [&str; N] = [
     "input work",
     "load work",
     "clutch heat",
+    "rider's error integral",
+    "brake work",
+    "squared speed error",
 ];
 const RATE_NAMES: [&str; N] = [
     "input speed",
@@ -386,6 +484,9 @@ const RATE_NAMES: [&str; N] = [
     "input power",
     "load power",
     "clutch heat power",
+    "speed error",
+    "brake power",
+    "squared speed error",
 ];
 const MAX_STEPS: u64 = 20_000_000;
 
@@ -397,9 +498,10 @@ impl Energy {
         Energy {
             input: y[4],
             load: y[5],
+            brake: y[8],
             kinetic_change: ke,
             clutch_heat: y[6],
-            residual: y[4] - y[5] - ke - y[6],
+            residual: y[4] - y[5] - y[8] - ke - y[6],
         }
     }
 }
@@ -436,6 +538,8 @@ pub fn simulate(
         steps: 0,
         rejected: 0,
         evaluations: 0,
+        slip_time: 0.0,
+        max_error: 0.0,
     };
     match run.step_loop(sink) {
         Ok(stop) => Ok(run.summary(stop)),
@@ -478,10 +582,54 @@ struct Run<'a> {
     steps: u64,
     rejected: u64,
     evaluations: u64,
+    /// Time slipping with the shoes on the drum, s.
+    slip_time: f64,
+    /// Largest |v − v_trace| seen, m/s.
+    max_error: f64,
 }
+
+/// Longest chain of transitions settled at one instant; more is a model that cannot decide.
+const MAX_SETTLE: usize = 16;
 
 impl Run<'_> {
     fn summary(self, stop: StopReason) -> RunSummary {
+        let cycle = self.model.cycle().map(|c| {
+            let g = &self.model.sys.gearbox;
+            let distance = c.scooter.rear_wheel_radius * self.y[2] / g.second_ratio;
+            let (t0, _) = c.trace.span();
+            let trace_distance = trace_distance_until(&c.trace, t0.max(0.0), self.t);
+            let mut missed = 0.0;
+            let mut since = None;
+            for e in &self.events {
+                match e.kind {
+                    EventKind::TraceMissStart => since = Some(e.t),
+                    EventKind::TraceMissEnd => {
+                        missed += e.t - since.take().unwrap_or(e.t);
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(t) = since {
+                missed += self.t - t;
+            }
+            CycleSummary {
+                trace: c.trace.name().to_string(),
+                duration: self.t,
+                distance,
+                trace_distance,
+                speed_error_rms: if self.t > 0.0 {
+                    (self.y[9] / self.t).sqrt()
+                } else {
+                    0.0
+                },
+                speed_error_max: self.max_error,
+                time_missed: missed,
+                slip_time: self.slip_time,
+                brake_work: self.y[8],
+                trace_max_acceleration: c.trace.max_slope(),
+                trace_tolerance: c.trace_tolerance,
+            }
+        });
         RunSummary {
             config: self.model.sys.config,
             full_engagement: self.full_engagement,
@@ -493,29 +641,45 @@ impl Run<'_> {
             frames: self.frames.as_ref().map_or(0, |f| f.frames),
             end_time: self.t,
             stop,
+            cycle,
         }
+    }
+
+    /// The times at which the right-hand side changes form: torque phases, or a cycle's trace
+    /// points and the same points `preview` earlier (where the feedforward's slope changes).
+    fn breakpoints(&self) -> Vec<f64> {
+        let duration = self.opts.duration;
+        let mut b: Vec<f64> = match &self.model.sys.drive {
+            Drive::Phases(p) => p.iter().skip(1).map(|ph| ph.start).collect(),
+            Drive::Scooter(_) => Vec::new(),
+            Drive::Cycle(c) => c
+                .trace
+                .times()
+                .iter()
+                .flat_map(|&t| [t, t - c.rider.preview])
+                .filter(|&t| t > 0.0)
+                .collect(),
+        };
+        b.retain(|&t| t < duration);
+        b.sort_by(f64::total_cmp);
+        b.dedup();
+        b
     }
 
     fn step_loop(&mut self, sink: &mut dyn FrameSink) -> Result<StopReason, Interrupt> {
         let tol = self.opts.tolerances;
         let duration = self.opts.duration;
-        let breakpoints: Vec<f64> = match &self.model.sys.drive {
-            Drive::Phases(p) => p
-                .iter()
-                .skip(1)
-                .map(|ph| ph.start)
-                .filter(|&t| t < duration)
-                .collect(),
-            Drive::Scooter(_) => Vec::new(),
-        };
+        let breakpoints = self.breakpoints();
+        let cycle = self.model.cycle().is_some();
         let mut next_break = 0;
         let mut stepper = Dopri5::new(tol, 1e-4);
+        stepper.controlled = self.model.controlled_states();
         let result = (|| -> Result<StopReason, Interrupt> {
             if let Some(fs) = &mut self.frames {
                 let f = fs.observe(&self.model, &self.ctx, 0.0, &self.y, None);
                 sink.frame(&f)?;
             }
-            let mut stop = self.settle(sink)?;
+            let mut stop = self.settle(sink, None)?;
             let mut f0 = self.derivative()?;
 
             while stop.is_none() {
@@ -523,8 +687,8 @@ impl Run<'_> {
                 if self.t >= t_end {
                     if next_break < breakpoints.len() {
                         next_break += 1;
-                        self.ctx.phase += 1;
-                        stop = self.settle(sink)?;
+                        self.model.at_breakpoint(&mut self.ctx, self.t);
+                        stop = self.settle(sink, None)?;
                         f0 = self.derivative()?;
                         continue;
                     }
@@ -537,7 +701,7 @@ impl Run<'_> {
                     )?;
                     return Ok(StopReason::TimeLimit);
                 }
-                if self.ctx.mode == Mode::Rest {
+                if self.ctx.mode == Mode::Rest && !cycle {
                     // Nothing moves until the torques change.
                     if let Some(fs) = &mut self.frames {
                         fs.push(Step::constant(self.t, t_end - self.t, self.y), self.ctx);
@@ -549,7 +713,7 @@ impl Run<'_> {
                 let ctx = self.ctx;
                 let step = {
                     let model = &self.model;
-                    let mut f = |_t: f64, y: &State| model.rhs(&ctx, y);
+                    let mut f = |t: f64, y: &State| model.rhs(&ctx, t, y);
                     stepper
                         .step(&mut f, self.t, &self.y, &f0, t_end - self.t)
                         .map_err(|e| SimError::StepTooSmall { t: e.t, h: e.h })?
@@ -570,7 +734,13 @@ impl Run<'_> {
                     .into());
                 }
 
-                match self.first_crossing(&ctx, &step) {
+                let crossing = self.first_crossing(&ctx, &step);
+                let mut taken = step;
+                if let Some((t_root, _)) = crossing {
+                    taken.truncate(t_root);
+                }
+                self.account(&ctx, &taken);
+                match crossing {
                     None => {
                         self.t = step.t1();
                         self.y = step.y1;
@@ -582,18 +752,16 @@ impl Run<'_> {
                         }
                     }
                     Some((t_root, guard)) => {
-                        let mut cut = step;
-                        cut.truncate(t_root);
                         if let Some(fs) = &mut self.frames
                             && t_root > step.t0
                         {
-                            fs.push(cut, ctx);
+                            fs.push(taken, ctx);
                         }
                         self.t = t_root;
-                        self.y = cut.y1;
+                        self.y = taken.y1;
                         stop = self.fire(sink, guard)?;
                         if stop.is_none() {
-                            stop = self.settle(sink)?;
+                            stop = self.settle(sink, Some(guard))?;
                         }
                         f0 = self.derivative()?;
                     }
@@ -608,6 +776,23 @@ impl Run<'_> {
         Ok(stop)
     }
 
+    /// Bookkeeping over an accepted stretch: slip time, and the largest trace error sampled
+    /// at five points of it.
+    fn account(&mut self, ctx: &Ctx, step: &Step) {
+        let dt = step.t1() - step.t0;
+        if ctx.on_drum && matches!(ctx.mode, Mode::First | Mode::Shift(_) | Mode::Held) {
+            self.slip_time += dt;
+        }
+        if self.model.cycle().is_some() {
+            for k in 0..=4 {
+                let t = step.t0 + dt * f64::from(k) / 4.0;
+                if let Some(r) = self.model.rider(ctx, t, &step.at(t)) {
+                    self.max_error = self.max_error.max(r.error.abs());
+                }
+            }
+        }
+    }
+
     /// The earliest located crossing of an armed guard within `step`, if any.
     fn first_crossing(&self, ctx: &Ctx, step: &Step) -> Option<(f64, Guard)> {
         let m = &self.model;
@@ -616,11 +801,14 @@ impl Run<'_> {
             if !m.guard_active(ctx, guard) {
                 continue;
             }
-            let g0 = m.guard(ctx, guard, &self.y);
-            let g1 = m.guard(ctx, guard, &step.y1);
+            let g0 = m.guard(ctx, guard, step.t0, &self.y);
+            let g1 = m.guard(ctx, guard, step.t1(), &step.y1);
             if g0 > 0.0 && g1 <= 0.0 {
                 let s = locate_root(
-                    |s| m.guard(ctx, guard, &step.at(step.t0 + s * step.h)),
+                    |s| {
+                        let t = step.t0 + s * step.h;
+                        m.guard(ctx, guard, t, &step.at(t))
+                    },
                     g0,
                     g1,
                     1e-12 / step.h.max(1e-12),
@@ -637,7 +825,7 @@ impl Run<'_> {
     /// The derivative at the current state, checked: a non-finite torque or acceleration is a
     /// typed error here, before it can poison the integration.
     fn derivative(&self) -> Result<State, SimError> {
-        let (t_in, t_out) = self.model.torques(&self.ctx, &self.y);
+        let (t_in, t_out, _) = self.model.torques(&self.ctx, self.t, &self.y);
         for (v, quantity) in [(t_in, "input torque"), (t_out, "load torque")] {
             if !v.is_finite() {
                 return Err(SimError::NonFinite {
@@ -646,7 +834,7 @@ impl Run<'_> {
                 });
             }
         }
-        let f = self.model.rhs(&self.ctx, &self.y);
+        let f = self.model.rhs(&self.ctx, self.t, &self.y);
         match f.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(SimError::NonFinite {
                 t: self.t,
@@ -663,7 +851,7 @@ impl Run<'_> {
         guard: Guard,
     ) -> Result<Option<StopReason>, Interrupt> {
         let before = self.ctx;
-        let tr = self.model.transition(before, self.y, guard);
+        let tr = self.model.transition(before, self.t, self.y, guard);
         self.ctx = tr.ctx;
         self.y = tr.y;
         let mut stop = tr.stop;
@@ -679,13 +867,27 @@ impl Run<'_> {
         Ok(stop)
     }
 
-    /// Checks the torque-dependent conditions of the current mode after a change of context
-    /// (start, load step, event) and fires once if one is violated.
-    fn settle(&mut self, sink: &mut dyn FrameSink) -> Result<Option<StopReason>, Interrupt> {
-        match self.model.settle(&mut self.ctx, &self.y) {
-            Some(guard) => self.fire(sink, guard),
-            None => Ok(None),
+    /// Checks the conditions of the current context after a change (start, breakpoint,
+    /// event) and fires the transitions that are already due, one after another.
+    fn settle(
+        &mut self,
+        sink: &mut dyn FrameSink,
+        mut fired: Option<Guard>,
+    ) -> Result<Option<StopReason>, Interrupt> {
+        for _ in 0..MAX_SETTLE {
+            let Some(guard) = self.model.settle(&mut self.ctx, self.t, &self.y, fired) else {
+                return Ok(None);
+            };
+            if let Some(stop) = self.fire(sink, guard)? {
+                return Ok(Some(stop));
+            }
+            fired = Some(guard);
         }
+        Err(SimError::OutsideModel {
+            t: self.t,
+            what: "the mode machine cannot settle: transitions keep firing at one instant",
+        }
+        .into())
     }
 
     fn push_event(
@@ -697,7 +899,10 @@ impl Run<'_> {
     ) -> Result<(), Interrupt> {
         let index = self.events.len() as u32;
         let m = &self.model;
-        let d = m.dynamics(&self.ctx, &self.y);
+        let d = m.dynamics(&self.ctx, self.t, &self.y);
+        if let Some(r) = m.rider(&self.ctx, self.t, &self.y) {
+            self.max_error = self.max_error.max(r.error.abs());
+        }
         let event = Event {
             index,
             kind,
@@ -728,6 +933,21 @@ impl Run<'_> {
         }
         Ok(())
     }
+}
+
+/// The distance a trace covers from `a` to `b`, m (the trace holds its end speeds outside).
+fn trace_distance_until(trace: &crate::physics::cycle::SpeedTrace, a: f64, b: f64) -> f64 {
+    let mut pts: Vec<f64> = trace
+        .times()
+        .iter()
+        .copied()
+        .filter(|&t| t > a && t < b)
+        .collect();
+    pts.insert(0, a);
+    pts.push(b);
+    pts.windows(2)
+        .map(|w| 0.5 * (trace.speed(w[0]) + trace.speed(w[1])) * (w[1] - w[0]))
+        .sum()
 }
 
 #[cfg(test)]

@@ -1,0 +1,254 @@
+//! Drive cycles: a speed trace and the rider who follows it on the scooter.
+//!
+//! The rider is a PI controller on the speed error with a feedforward term, the structure of
+//! MathWorks' Longitudinal Driver and of Chrono's speed controller. Its command u ∈ [−1, 1]
+//! splits into throttle (u > 0, scaling the motor map's torque at the motor's speed) and brake
+//! (u < 0, scaling a wheel brake torque):
+//!
+//! ```text
+//! e      = v_trace(t) − v                                  (m/s)
+//! F_ff   = R(v) + M_eq·a_trace(t + t_preview)              (N at the wheel)
+//! u_ff   = F_ff·r_r / (n_eff·T_motor(ω1))   if F_ff ≥ 0    (throttle that delivers it)
+//!        = F_ff·r_r / T_brake,max           if F_ff < 0    (brake that delivers it)
+//! u      = clamp(u_ff + k_p·e + k_i·∫e dt, −1, 1)               (k_p per m/s, k_i per m)
+//! ```
+//!
+//! The integral stops while u saturates (anti-windup by conditional integration) and is reset
+//! when the vehicle stops. While the trace stands still now and at t + t_preview, the rider
+//! brakes fully to rest and holds the brake (no creep at a stop). M_eq is the model's own inertia referred to the wheel in
+//! the current gear, so the feedforward asks for what the model needs, and n_eff the current
+//! ratio (n1 in first gear, n2 in second, ω1/ω_out while shifting).
+
+use super::load::Scooter;
+
+/// A speed trace: speeds at strictly increasing times, linear between them. SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedTrace {
+    name: String,
+    times: Vec<f64>,
+    speeds: Vec<f64>,
+}
+
+/// Why a list of trace points is not a trace; `index` is the 0-based point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("point {index}: {rule}")]
+pub struct TraceError {
+    /// The offending point (0-based), or the count for "too few".
+    pub index: usize,
+    /// The rule it breaks.
+    pub rule: String,
+}
+
+impl SpeedTrace {
+    /// A trace from (time in s, speed in m/s) points: at least 2, times finite and strictly
+    /// increasing from any start, speeds finite and ≥ 0.
+    pub fn new(name: &str, points: &[(f64, f64)]) -> Result<Self, TraceError> {
+        if points.len() < 2 {
+            return Err(TraceError {
+                index: points.len(),
+                rule: format!("a trace needs at least 2 points, found {}", points.len()),
+            });
+        }
+        for (i, &(t, v)) in points.iter().enumerate() {
+            if !t.is_finite() {
+                return Err(TraceError {
+                    index: i,
+                    rule: "the time is not a finite number".into(),
+                });
+            }
+            if i > 0 && t <= points[i - 1].0 {
+                return Err(TraceError {
+                    index: i,
+                    rule: format!(
+                        "times must increase strictly: {t} s follows {} s",
+                        points[i - 1].0
+                    ),
+                });
+            }
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(TraceError {
+                    index: i,
+                    rule: "the speed must be a finite number >= 0".into(),
+                });
+            }
+        }
+        Ok(SpeedTrace {
+            name: name.to_string(),
+            times: points.iter().map(|p| p.0).collect(),
+            speeds: points.iter().map(|p| p.1).collect(),
+        })
+    }
+
+    /// The trace's name (a built-in name or the file's).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The first and last time, s.
+    pub fn span(&self) -> (f64, f64) {
+        (self.times[0], self.times[self.times.len() - 1])
+    }
+
+    /// The breakpoints (every point's time), s.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The segment [t_k, t_{k+1}) that holds t (clamped to the first and last).
+    pub fn segment(&self, t: f64) -> usize {
+        let last = self.times.len() - 2;
+        match self.times.partition_point(|&x| x <= t) {
+            0 => 0,
+            k => (k - 1).min(last),
+        }
+    }
+
+    /// The speed at t on segment `seg`, extended linearly beyond it, m/s. Holding the segment
+    /// fixed between breakpoints keeps the right-hand side smooth.
+    pub fn speed_on(&self, seg: usize, t: f64) -> f64 {
+        let (t0, t1) = (self.times[seg], self.times[seg + 1]);
+        let (v0, v1) = (self.speeds[seg], self.speeds[seg + 1]);
+        v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+    }
+
+    /// The speed at t, m/s: linear between points, constant outside the trace.
+    pub fn speed(&self, t: f64) -> f64 {
+        let (a, b) = self.span();
+        if t <= a {
+            self.speeds[0]
+        } else if t >= b {
+            self.speeds[self.speeds.len() - 1]
+        } else {
+            self.speed_on(self.segment(t), t)
+        }
+    }
+
+    /// The slope of segment `seg`, m/s². Beyond the trace's end the trace holds its last
+    /// speed, so a segment index past the end has slope 0.
+    pub fn slope(&self, seg: usize, t: f64) -> f64 {
+        let (a, b) = self.span();
+        if t < a || t >= b {
+            return 0.0;
+        }
+        (self.speeds[seg + 1] - self.speeds[seg]) / (self.times[seg + 1] - self.times[seg])
+    }
+
+    /// Whether the trace is at rest over all of segment `seg` (a stop).
+    pub fn at_rest_on(&self, seg: usize) -> bool {
+        self.speeds[seg] == 0.0 && self.speeds[seg + 1] == 0.0
+    }
+
+    /// The distance the trace covers, m (exact for the piecewise-linear trace).
+    pub fn distance(&self) -> f64 {
+        self.times
+            .windows(2)
+            .zip(self.speeds.windows(2))
+            .map(|(t, v)| 0.5 * (v[0] + v[1]) * (t[1] - t[0]))
+            .sum()
+    }
+
+    /// The largest acceleration or deceleration the trace asks for, m/s².
+    pub fn max_slope(&self) -> f64 {
+        (0..self.times.len() - 1)
+            .map(|k| {
+                ((self.speeds[k + 1] - self.speeds[k]) / (self.times[k + 1] - self.times[k])).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The rider's gains and limits (see the module documentation). SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rider {
+    /// k_p: command per m/s of speed error.
+    pub kp: f64,
+    /// k_i: command per metre of accumulated distance lag ∫e dt.
+    pub ki: f64,
+    /// t_preview: how far ahead the feedforward reads the trace's slope, s.
+    pub preview: f64,
+    /// T_brake,max: wheel brake torque at full brake, N·m.
+    pub brake_max_torque: f64,
+}
+
+impl Rider {
+    /// The default rider: k_p = 0.3 per km/h (1.08 per m/s), k_i = 0.1 per m, a 0.5 s
+    /// preview and 600 N·m of wheel brake.
+    ///
+    /// Chrono's speed controller uses k_p ≈ 0.4 per m/s on a throttle of its own scale; with
+    /// the feedforward carrying the mean torque, this loop can be stiffer. On WMTC part 1 with
+    /// the source's scooter, 0.1 per km/h and 0.02 per m keep 67 % of the unsaturated ride
+    /// within 1 km/h of the trace, 0.3 and 0.1 keep 95 % (RMS 0.55 km/h), and 0.5 and 0.1
+    /// keep 97 % at 23 % more integrator steps. The preview anticipates the trace's slope
+    /// without launching long before it. 600 N·m at the wheel decelerates the 200 kg scooter
+    /// with the source's lumped shaft inertias at about 1.3 m/s², more than WMTC asks.
+    pub fn default_for_wmtc() -> Self {
+        Rider {
+            kp: 0.3 * 3.6,
+            ki: 0.1,
+            preview: 0.5,
+            brake_max_torque: 600.0,
+        }
+    }
+}
+
+/// How closely the rider must follow the trace before a miss is reported, m/s: 2 km/h, the
+/// FASTSim-style check.
+pub const DEFAULT_TRACE_TOLERANCE: f64 = 2.0 / 3.6;
+
+/// A scooter ridden over a speed trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cycle {
+    /// The vehicle and its motor.
+    pub scooter: Scooter,
+    /// The trace to follow.
+    pub trace: SpeedTrace,
+    /// The rider.
+    pub rider: Rider,
+    /// |v − v_trace| above this is a trace miss, m/s.
+    pub trace_tolerance: f64,
+}
+
+impl Cycle {
+    /// Whether the trace says "stand still" on the segments at t and at t + t_preview: then
+    /// the rider brakes fully to rest and holds the brake.
+    pub fn stopped(&self, segment: usize, preview_segment: usize) -> bool {
+        self.trace.at_rest_on(segment) && self.trace.at_rest_on(preview_segment)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace() -> SpeedTrace {
+        SpeedTrace::new("t", &[(0.0, 0.0), (10.0, 10.0), (20.0, 10.0), (30.0, 0.0)]).expect("valid")
+    }
+
+    #[test]
+    fn the_trace_is_linear_between_points_and_constant_outside() {
+        let t = trace();
+        assert_eq!(t.speed(5.0), 5.0);
+        assert_eq!(t.speed(15.0), 10.0);
+        assert_eq!(t.speed(25.0), 5.0);
+        assert_eq!((t.speed(-1.0), t.speed(31.0)), (0.0, 0.0));
+        assert_eq!(t.segment(10.0), 1, "segments are right-continuous");
+        assert_eq!(t.segment(30.0), 2, "clamped to the last");
+        assert_eq!(t.slope(0, 5.0), 1.0);
+        assert_eq!(t.slope(2, 25.0), -1.0);
+        assert_eq!(t.slope(2, 30.0), 0.0, "at rest after the end");
+        assert_eq!(t.distance(), 50.0 + 100.0 + 50.0);
+        assert_eq!(t.max_slope(), 1.0);
+        assert!(!t.at_rest_on(0));
+    }
+
+    #[test]
+    fn bad_points_are_refused_with_their_index() {
+        let e = SpeedTrace::new("t", &[(0.0, 0.0)]).expect_err("one point");
+        assert!(e.rule.contains("at least 2"), "{e}");
+        let e = SpeedTrace::new("t", &[(0.0, 0.0), (1.0, 1.0), (1.0, 2.0)]).expect_err("equal");
+        assert_eq!(e.index, 2);
+        let e = SpeedTrace::new("t", &[(0.0, 0.0), (1.0, -1.0)]).expect_err("negative");
+        assert_eq!(e.index, 1);
+        assert!(e.rule.contains(">= 0"), "{e}");
+    }
+}

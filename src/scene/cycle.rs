@@ -1,0 +1,189 @@
+//! `[load] kind = "cycle"`: the scooter, a speed trace and the rider. A trace is a built-in
+//! name or a CSV (`time_s,speed_km_h`) beside the scene file; its rules are
+//! [`SpeedTrace::new`]'s, reported on the CSV's line.
+
+use std::path::{Path, PathBuf};
+
+use super::raw::RawScooter;
+use super::{Checker, SceneError};
+use crate::physics::Scooter;
+use crate::physics::cycle::{Cycle, DEFAULT_TRACE_TOLERANCE, Rider, SpeedTrace};
+use crate::units::km_h_to_m_s;
+
+/// The traces compiled into clutchsim (see `assets/cycles/README.md`).
+pub const BUILT_IN_TRACES: [(&str, &str); 2] = [
+    (
+        "wmtc_part1",
+        include_str!("../../assets/cycles/wmtc_part1.csv"),
+    ),
+    (
+        "wmtc_part2",
+        include_str!("../../assets/cycles/wmtc_part2.csv"),
+    ),
+];
+
+const LOAD: &str = "load";
+
+/// Keys that only a cycle has.
+pub(super) const CYCLE_KEYS: [&str; 6] = [
+    "trace",
+    "driver_kp_per_km_h",
+    "driver_ki_per_m",
+    "driver_preview_s",
+    "brake_max_torque_nm",
+    "trace_tolerance_km_h",
+];
+
+/// The cycle of a scene: the scooter (already validated) with its trace and rider.
+pub(super) fn cycle(sc: &RawScooter, scooter: Scooter, ck: &Checker) -> Result<Cycle, SceneError> {
+    let Some(name) = &sc.trace else {
+        return Err(ck.error(
+            LOAD,
+            "trace",
+            format!(
+                "a cycle needs a trace: {} or a CSV file (time_s,speed_km_h) beside the scene",
+                BUILT_IN_TRACES
+                    .map(|(n, _)| format!("\"{n}\""))
+                    .join(" or ")
+            ),
+        ));
+    };
+    let trace = load_trace(name, ck)?;
+    let mut rider = Rider::default_for_wmtc();
+    let pos = |x: f64| x > 0.0;
+    let nonneg = |x: f64| x >= 0.0;
+    if let Some(kp) = ck.given(
+        LOAD,
+        "driver_kp_per_km_h",
+        sc.driver_kp_per_km_h,
+        &nonneg,
+        ">= 0",
+    )? {
+        rider.kp = kp * 3.6;
+    }
+    if let Some(ki) = ck.given(LOAD, "driver_ki_per_m", sc.driver_ki_per_m, &nonneg, ">= 0")? {
+        rider.ki = ki;
+    }
+    let preview = |x: f64| (0.0..=10.0).contains(&x);
+    if let Some(p) = ck.given(
+        LOAD,
+        "driver_preview_s",
+        sc.driver_preview_s,
+        &preview,
+        "0 to 10",
+    )? {
+        rider.preview = p;
+    }
+    if let Some(b) = ck.given(
+        LOAD,
+        "brake_max_torque_nm",
+        sc.brake_max_torque_nm,
+        &pos,
+        "> 0",
+    )? {
+        rider.brake_max_torque = b;
+    }
+    let mut trace_tolerance = DEFAULT_TRACE_TOLERANCE;
+    if let Some(t) = ck.given(
+        LOAD,
+        "trace_tolerance_km_h",
+        sc.trace_tolerance_km_h,
+        &pos,
+        "> 0",
+    )? {
+        trace_tolerance = km_h_to_m_s(t);
+    }
+    Ok(Cycle {
+        scooter,
+        trace,
+        rider,
+        trace_tolerance,
+    })
+}
+
+fn load_trace(name: &str, ck: &Checker) -> Result<SpeedTrace, SceneError> {
+    if let Some((n, text)) = BUILT_IN_TRACES.iter().find(|(n, _)| *n == name) {
+        return parse_trace(n, text, Path::new(&format!("{n}.csv")), ck);
+    }
+    let path: PathBuf = ck
+        .scene_path()
+        .parent()
+        .map_or_else(|| PathBuf::from(name), |d| d.join(name));
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        ck.error(
+            LOAD,
+            "trace",
+            format!(
+                "{name:?} is neither a built-in trace ({}) nor a readable file: {}: {e}",
+                BUILT_IN_TRACES.map(|(n, _)| n).join(", "),
+                path.display()
+            ),
+        )
+    })?;
+    let stem = path
+        .file_stem()
+        .map_or_else(|| name.to_string(), |s| s.to_string_lossy().into_owned());
+    parse_trace(&stem, &text, &path, ck)
+}
+
+/// Parses a trace CSV; errors name the CSV file and line.
+fn parse_trace(
+    name: &str,
+    text: &str,
+    file: &Path,
+    ck: &Checker,
+) -> Result<SpeedTrace, SceneError> {
+    let err = |line: usize, message: String| SceneError {
+        file: file.to_owned(),
+        key: None,
+        line: Some(line),
+        message: format!(
+            "{message} (the trace of load.trace in {})",
+            ck.scene_path().display()
+        ),
+    };
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.trim().replace(' ', "") == "time_s,speed_km_h" => {}
+        Some((_, h)) => {
+            return Err(err(
+                1,
+                format!("expected the header `time_s,speed_km_h`, found `{h}`"),
+            ));
+        }
+        None => {
+            return Err(err(
+                1,
+                "empty file: expected the header `time_s,speed_km_h`".into(),
+            ));
+        }
+    }
+    let mut points = Vec::new();
+    let mut line_of = Vec::new();
+    for (i, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() != 2 {
+            return Err(err(
+                i + 1,
+                format!("expected 2 columns (time_s,speed_km_h), found {}", f.len()),
+            ));
+        }
+        let num = |k: usize, what: &str| {
+            f[k].parse::<f64>()
+                .map_err(|_| err(i + 1, format!("{what} {:?} is not a number", f[k])))
+        };
+        let (t, v) = (num(0, "time_s")?, num(1, "speed_km_h")?);
+        points.push((t, km_h_to_m_s(v)));
+        line_of.push(i + 1);
+    }
+    SpeedTrace::new(name, &points).map_err(|e| {
+        let line = line_of
+            .get(e.index)
+            .copied()
+            .unwrap_or(text.lines().count().max(1));
+        err(line, e.rule.replace(" m/s", " km/h"))
+    })
+}
