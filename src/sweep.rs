@@ -12,11 +12,23 @@ use rayon::prelude::*;
 
 use crate::physics::Configuration;
 use crate::scene::Scenario;
-use crate::sim::{self, NullSink, SimError};
-use crate::units::rad_s_to_rpm;
+use crate::sim::{self, EventKind, NullSink, SimError};
+use crate::units::{m_s_to_km_h, rad_s_to_rpm};
 
 /// The CSV header, in the documented column order.
 pub const CSV_HEADER: &str = "config,spring_preload_n,shoe_mass_kg,geo_scale,contact_speed_rad_s,contact_speed_rpm,engaged,full_engagement_rpm,lockup_time_s";
+/// The columns a sweep over a drive cycle adds after [`CSV_HEADER`]'s.
+pub const CYCLE_COLUMNS: &str =
+    "upshifts,downshifts,slip_time_s,clutch_heat_j,speed_error_rms_km_h";
+
+/// The header of a sweep's CSV: the drive-cycle columns only on cycle scenes.
+pub fn csv_header(cycle: bool) -> String {
+    if cycle {
+        format!("{CSV_HEADER},{CYCLE_COLUMNS}")
+    } else {
+        CSV_HEADER.to_string()
+    }
+}
 
 pub use crate::design::DesignPoint;
 
@@ -29,6 +41,23 @@ pub struct SweepRow {
     pub contact_speed: f64,
     /// First lock-up within the operating range: (time in s, input speed in rad/s).
     pub full_engagement: Option<(f64, f64)>,
+    /// Over a drive cycle: what the whole ride did.
+    pub cycle: Option<CycleColumns>,
+}
+
+/// The drive-cycle figures of one design ([`CYCLE_COLUMNS`]). SI except where named.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleColumns {
+    /// Upshift starts.
+    pub upshifts: usize,
+    /// Downshifts.
+    pub downshifts: usize,
+    /// Time slipping with the shoes on the drum, s.
+    pub slip_time_s: f64,
+    /// Clutch heat, J.
+    pub clutch_heat_j: f64,
+    /// RMS speed error, km/h.
+    pub speed_error_rms_km_h: f64,
 }
 
 impl SweepRow {
@@ -39,7 +68,7 @@ impl SweepRow {
             Some((t, w)) => ("true", rad_s_to_rpm(w).to_string(), t.to_string()),
             None => ("false", String::new(), String::new()),
         };
-        format!(
+        let mut line = format!(
             "{},{},{},{},{},{},{engaged},{rpm},{t}",
             p.config,
             p.preload,
@@ -47,7 +76,14 @@ impl SweepRow {
             p.scale,
             self.contact_speed,
             rad_s_to_rpm(self.contact_speed)
-        )
+        );
+        if let Some(c) = &self.cycle {
+            line += &format!(
+                ",{},{},{},{},{}",
+                c.upshifts, c.downshifts, c.slip_time_s, c.clutch_heat_j, c.speed_error_rms_km_h
+            );
+        }
+        line
     }
 }
 
@@ -129,16 +165,30 @@ pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, Sweep
             source,
         })?;
     let mut opts = scene.sim;
-    opts.stop_at_full_engagement = true;
+    // A drive cycle is judged over the whole ride; otherwise nothing after the first lock-up
+    // matters.
+    let cycle = matches!(sys.drive, crate::physics::Drive::Cycle(_));
+    opts.stop_at_full_engagement = !cycle;
     let summary =
         sim::simulate(&sys, &opts, &mut NullSink).map_err(|source| SweepError::Simulation {
             point: *point,
             source,
         })?;
+    let cycle = summary.cycle.as_ref().map(|c| {
+        let count = |k: EventKind| summary.events.iter().filter(|e| e.kind == k).count();
+        CycleColumns {
+            upshifts: count(EventKind::UpshiftStart),
+            downshifts: count(EventKind::Downshift),
+            slip_time_s: c.slip_time,
+            clutch_heat_j: summary.energy.clutch_heat,
+            speed_error_rms_km_h: m_s_to_km_h(c.speed_error_rms),
+        }
+    });
     Ok(SweepRow {
         point: *point,
         contact_speed: sys.clutch.contact_speed(),
         full_engagement: summary.full_engagement,
+        cycle,
     })
 }
 
@@ -172,7 +222,7 @@ pub fn run(
 /// The CSV text of a sweep.
 pub fn to_csv(rows: &[SweepRow]) -> String {
     let mut s = String::with_capacity(64 * (rows.len() + 1));
-    s += CSV_HEADER;
+    s += &csv_header(rows.first().is_some_and(|r| r.cycle.is_some()));
     s.push('\n');
     for r in rows {
         s += &r.csv();
@@ -229,8 +279,9 @@ pub enum CsvError {
 /// Parses a sweep CSV (as written by [`to_csv`]); `name` names it in errors.
 pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, CsvError> {
     let mut lines = text.lines();
-    match lines.next() {
-        Some(h) if h.trim_end() == CSV_HEADER => {}
+    let columns = match lines.next() {
+        Some(h) if h.trim_end() == CSV_HEADER => 9,
+        Some(h) if h.trim_end() == csv_header(true) => 14,
         Some(h) => {
             return Err(CsvError::Header {
                 file: name.to_string(),
@@ -242,7 +293,7 @@ pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, CsvError> {
                 file: name.to_string(),
             });
         }
-    }
+    };
     let mut out = Vec::new();
     for (i, line) in lines.enumerate() {
         if line.trim().is_empty() {
@@ -254,8 +305,11 @@ pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, CsvError> {
             line: i + 2,
             what,
         };
-        if f.len() != 9 {
-            return Err(bad(format!("expected 9 columns, found {}", f.len())));
+        if f.len() != columns {
+            return Err(bad(format!(
+                "expected {columns} columns, found {}",
+                f.len()
+            )));
         }
         let num = |k: usize| {
             f[k].parse::<f64>()
@@ -283,17 +337,34 @@ pub fn parse_csv(name: &str, text: &str) -> Result<Vec<CsvLine>, CsvError> {
 }
 
 /// Joins shard outputs into the file one process would have written: rows sorted into canonical
-/// order; a design present twice is an error.
+/// order; a design present twice is an error, and so are parts with different columns.
 pub fn merge(parts: &[(String, String)]) -> Result<String, CsvError> {
     let mut all = Vec::new();
+    let header = |text: &str| {
+        text.lines()
+            .next()
+            .unwrap_or_default()
+            .trim_end()
+            .to_string()
+    };
+    let first = parts
+        .first()
+        .map(|(_, t)| header(t))
+        .unwrap_or_else(|| CSV_HEADER.into());
     for (name, text) in parts {
+        if header(text) != first {
+            return Err(CsvError::Header {
+                file: name.clone(),
+                found: format!("{} (the other parts have `{first}`)", header(text)),
+            });
+        }
         all.extend(parse_csv(name, text)?);
     }
     all.sort_by(|a, b| a.point.canonical_cmp(&b.point));
     if let Some(w) = all.windows(2).find(|w| w[0].point == w[1].point) {
         return Err(CsvError::Duplicate(w[0].point));
     }
-    let mut s = String::from(CSV_HEADER);
+    let mut s = first;
     s.push('\n');
     for l in &all {
         s += &l.text;

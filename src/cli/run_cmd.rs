@@ -290,6 +290,7 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
                 heatmap,
                 scenario.record.swing_exaggeration,
                 scenario.record.carrier_frame,
+                summary.cycle.is_some(),
             ),
         )?;
         Ok(summary)

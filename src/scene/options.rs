@@ -47,9 +47,17 @@ pub(super) fn sim(s: &RawSim, duration: f64, ck: &Checker) -> Result<SimOptions,
     Ok(o)
 }
 
-pub(super) fn record(r: &RawRecord, ck: &Checker) -> Result<RecordSettings, SceneError> {
+pub(super) fn record(
+    r: &RawRecord,
+    cycle: bool,
+    ck: &Checker,
+) -> Result<RecordSettings, SceneError> {
     const T: &str = "record";
-    let d = RecordSettings::default();
+    let d = if cycle {
+        RecordSettings::cycle()
+    } else {
+        RecordSettings::default()
+    };
     let rate_hz = ck.check(
         T,
         "rate_hz",

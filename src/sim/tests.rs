@@ -459,3 +459,184 @@ fn a_held_input_is_released_when_the_drive_torque_returns() {
     );
     assert!(after.last().expect("frames").input.speed > 0.0);
 }
+
+/// The events of two shipped scenes, to the last bit, as they were before the drive-cycle and
+/// structure work: a change here is numerical drift, not a refactoring.
+#[test]
+fn shipped_scene_events_are_bit_for_bit_unchanged() {
+    let expected: [(&str, &[(&str, f64)]); 2] = [
+        (
+            "paper_config_a.toml",
+            &[
+                ("shoe_contact", 0.9979019694010949),
+                ("upshift_start", 5.265492499378941),
+                ("lock_up", 7.612060439744912),
+                ("break_away", 11.93793613421622),
+                ("downshift", 12.803280464586951),
+                ("shoe_release", 15.725789610893406),
+                ("operating_limit", 16.0),
+            ],
+        ),
+        (
+            "scooter_config_b.toml",
+            &[
+                ("shoe_contact", 7.261232457735336),
+                ("upshift_start", 19.2851728002752),
+                ("lock_up", 31.770425475760053),
+                ("operating_limit", 100.0),
+            ],
+        ),
+    ];
+    for (name, events) in expected {
+        let r = run(&scene(name));
+        let got: Vec<(&str, f64)> = r.events.iter().map(|e| (e.kind.name(), e.t)).collect();
+        assert_eq!(got, events, "{name}");
+    }
+}
+
+fn cycle_scene(trace_csv: &str, extra: &str) -> (Scenario, tempfile::TempDir) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("trace.csv"), trace_csv).expect("writes");
+    let text = format!(
+        "[clutch]\nshoe_mass_kg = 0.1\nspring_preload_n = 135.0\n[load]\nkind = \"cycle\"\ntrace = \"trace.csv\"\n{extra}"
+    );
+    let path = dir.path().join("c.toml");
+    std::fs::write(&path, &text).expect("writes");
+    (Scenario::load(&path, &[]).expect("valid"), dir)
+}
+
+/// A gentle trace: 0 → 30 km/h in 30 s, 30 s of cruise, 15 s to rest, 10 s stopped.
+const GENTLE: &str = "time_s,speed_km_h\n0,0\n5,0\n35,30\n65,30\n80,0\n90,0\n";
+
+#[test]
+fn the_rider_follows_a_trace_the_vehicle_can_follow() {
+    let (s, _dir) = cycle_scene(GENTLE, "");
+    let r = run(&s);
+    let c = r.cycle.clone().expect("a cycle");
+    assert!(
+        c.speed_error_rms * 3.6 < 0.5,
+        "RMS error {} km/h",
+        c.speed_error_rms * 3.6
+    );
+    assert!(
+        c.speed_error_max * 3.6 < 2.0,
+        "max {} km/h",
+        c.speed_error_max * 3.6
+    );
+    assert_eq!(c.time_missed, 0.0);
+    assert!(!r.events.iter().any(|e| e.kind == EventKind::TraceMissStart));
+    assert!(
+        (c.distance - c.trace_distance).abs() < 0.01 * c.trace_distance,
+        "{c:?}"
+    );
+    let stops = r
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::VehicleStop)
+        .count();
+    assert_eq!(stops, 1, "{:?}", kinds(&r));
+}
+
+#[test]
+fn a_trace_too_steep_to_follow_is_reported_as_missed() {
+    // 0 → 60 km/h in 3 s asks for 5.6 m/s²; the source's scooter manages about 1.5.
+    let (s, _dir) = cycle_scene("time_s,speed_km_h\n0,0\n2,0\n5,60\n40,60\n", "");
+    let r = run(&s);
+    let c = r.cycle.clone().expect("a cycle");
+    assert!(c.time_missed > 1.0, "{c:?}");
+    assert!(c.trace_max_acceleration > 5.0);
+    let starts = r
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::TraceMissStart)
+        .count();
+    let ends = r
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::TraceMissEnd)
+        .count();
+    assert!(starts >= 1 && starts - ends <= 1, "{:?}", kinds(&r));
+}
+
+#[test]
+fn at_a_stop_the_vehicle_is_held_without_creep_or_chattering() {
+    let (s, _dir) = cycle_scene(GENTLE, "");
+    let mut sink = VecSink::default();
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    // Stopped from the start until the rider lets go of the brake (0.5 s preview before the
+    // trace rises at 5 s) and again from the stop on: speeds exactly zero, the brake held,
+    // and no event between the stop and the end of the run.
+    for f in sink.frames.iter().filter(|f| f.t < 4.5) {
+        assert_eq!((f.input.speed, f.driven.speed), (0.0, 0.0), "t {}", f.t);
+        assert_eq!(f.rider.expect("rider").brake, 1.0, "t {}", f.t);
+    }
+    let stop = r
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::VehicleStop)
+        .expect("stops");
+    assert!(stop.t < 81.0, "{}", stop.t);
+    let after: Vec<&str> = r
+        .events
+        .iter()
+        .filter(|e| e.t > stop.t)
+        .map(|e| e.kind.name())
+        .collect();
+    assert_eq!(after, ["operating_limit"]);
+    for f in sink.frames.iter().filter(|f| f.t > stop.t) {
+        assert_eq!((f.input.speed, f.driven.speed), (0.0, 0.0), "t {}", f.t);
+    }
+    assert!(
+        sink.frames
+            .iter()
+            .all(|f| f.input.speed >= 0.0 && f.driven.speed >= 0.0)
+    );
+}
+
+#[test]
+fn the_energy_balance_closes_over_a_whole_cycle() {
+    for name in ["wmtc_part1_config_a.toml", "wmtc_part2_config_b.toml"] {
+        let r = run(&scene(name));
+        let e = r.energy;
+        assert!(e.brake > 0.0 && e.clutch_heat > 0.0);
+        assert!(
+            e.residual.abs() < 1e-8 * e.input,
+            "{name}: residual {} of {}",
+            e.residual,
+            e.input
+        );
+        // Every stop of the trace is a stop of the vehicle.
+        let c = r.cycle.expect("cycle");
+        assert_eq!(c.duration, 600.0, "{name} ran the whole cycle");
+    }
+}
+
+#[test]
+fn the_shipped_traces_integrate_to_their_published_distances() {
+    for (name, km, stops) in [("wmtc_part1", 4.07, 8), ("wmtc_part2", 9.11, 2)] {
+        let s = Scenario::parse(
+            Path::new("t.toml"),
+            &format!("[load]\nkind = \"cycle\"\ntrace = \"{name}\"\n"),
+            &[],
+        )
+        .expect("valid");
+        let Drive::Cycle(c) = &s.system.drive else {
+            panic!("a cycle");
+        };
+        let d = c.trace.distance() / 1e3;
+        assert!((d - km).abs() < 0.01 * km, "{name}: {d} km");
+        assert_eq!(c.trace.span(), (0.0, 600.0));
+        let times = c.trace.times();
+        let rests = (1..times.len())
+            .filter(|&k| c.trace.speed(times[k]) == 0.0 && c.trace.speed(times[k - 1]) > 0.0)
+            .count();
+        assert_eq!(rests, stops, "{name}");
+    }
+    let r = run(&scene("wmtc_part1_config_a.toml"));
+    let stops = r
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::VehicleStop)
+        .count();
+    assert_eq!(stops, 8, "the rider stops at every stop of WMTC part 1");
+}

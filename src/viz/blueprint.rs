@@ -16,6 +16,7 @@ pub fn run_blueprint(
     heatmap: bool,
     swing_exaggeration: f64,
     carrier_frame: bool,
+    cycle: bool,
 ) -> Blueprint {
     let frame = if carrier_frame {
         "from the rotating shoe carrier"
@@ -33,28 +34,69 @@ pub fn run_blueprint(
             .into(),
     ])
     .with_row_shares([2.2, 1.0]);
-    let middle = Vertical::new([
-        TimeSeriesView::new("Speeds (rpm)")
-            .with_origin(p::PLOT_SPEED)
-            .into(),
-        TimeSeriesView::new("Torques on shaft 2 and input (N·m)")
-            .with_origin(p::PLOT_TORQUE)
-            .into(),
-        Horizontal::new([
-            TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
-                .with_origin(p::PLOT_SLIP)
+    let middle = if cycle {
+        Vertical::new([
+            TimeSeriesView::new("Vehicle and trace (km/h)")
+                .with_origin(p::PLOT_VEHICLE)
                 .into(),
-            TimeSeriesView::new("Clutch heat power (kW)")
-                .with_origin(p::PLOT_HEAT)
+            Horizontal::new([
+                TimeSeriesView::new("Throttle and brake (0–1)")
+                    .with_origin(p::PLOT_RIDER)
+                    .into(),
+                TimeSeriesView::new("Speed error v − v_trace (km/h)")
+                    .with_origin(p::PLOT_ERROR)
+                    .into(),
+            ])
+            .into(),
+            TimeSeriesView::new("Speeds (rpm)")
+                .with_origin(p::PLOT_SPEED)
+                .into(),
+            Horizontal::new([
+                TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
+                    .with_origin(p::PLOT_SLIP)
+                    .into(),
+                TimeSeriesView::new("Clutch heat power (kW)")
+                    .with_origin(p::PLOT_HEAT)
+                    .into(),
+            ])
+            .into(),
+            StateTimelineView::new("States")
+                .with_origin(p::STATES)
                 .into(),
         ])
-        .into(),
-        StateTimelineView::new("States")
-            .with_origin(p::STATES)
+        .with_row_shares([1.3, 0.9, 1.1, 0.9, 0.9])
+    } else {
+        Vertical::new([
+            TimeSeriesView::new("Speeds (rpm)")
+                .with_origin(p::PLOT_SPEED)
+                .into(),
+            TimeSeriesView::new("Torques on shaft 2 and input (N·m)")
+                .with_origin(p::PLOT_TORQUE)
+                .into(),
+            Horizontal::new([
+                TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
+                    .with_origin(p::PLOT_SLIP)
+                    .into(),
+                TimeSeriesView::new("Clutch heat power (kW)")
+                    .with_origin(p::PLOT_HEAT)
+                    .into(),
+            ])
             .into(),
-    ])
-    .with_row_shares([1.3, 1.3, 1.0, 0.8]);
-    let mut docs = vec![
+            StateTimelineView::new("States")
+                .with_origin(p::STATES)
+                .into(),
+        ])
+        .with_row_shares([1.3, 1.3, 1.0, 0.8])
+    };
+    let mut docs = vec![];
+    if cycle {
+        docs.push(
+            TimeSeriesView::new("Torques on shaft 2 and input (N·m)")
+                .with_origin(p::PLOT_TORQUE)
+                .into(),
+        );
+    }
+    docs.extend([
         TextDocumentView::new("Run summary")
             .with_origin(p::SUMMARY_DOC)
             .into(),
@@ -67,7 +109,7 @@ pub fn run_blueprint(
         TimeSeriesView::new("Accelerations (rad/s²)")
             .with_origin(p::PLOT_ACCEL)
             .into(),
-    ];
+    ]);
     if heatmap {
         docs.insert(
             0,

@@ -11,8 +11,8 @@ use rerun::{
 use super::geometry::{self, ClutchDrawing, P2};
 use super::paths as p;
 use crate::physics::Configuration;
-use crate::sim::{ClutchPhase, Event, EventKind, Frame, Gear, RunSummary, SimMessage};
-use crate::units::{rad_s_to_rpm, rad_to_deg};
+use crate::sim::{ClutchPhase, Event, EventKind, Frame, Gear, RiderState, RunSummary, SimMessage};
+use crate::units::{m_s_to_km_h, rad_s_to_rpm, rad_to_deg};
 
 /// Colours used throughout (Tableau 10), so a series keeps its colour in every view.
 pub mod palette {
@@ -68,6 +68,8 @@ pub struct RecordingPlan {
     pub ratios: (f64, f64),
     /// Draw the clutch in the carrier's frame (true) or the ground frame.
     pub carrier_frame: bool,
+    /// A drive cycle: also plot the trace, the rider and the speed error.
+    pub cycle: bool,
 }
 
 /// One plotted series: entity, legend name, colour.
@@ -77,6 +79,14 @@ struct Series {
 }
 
 const N_SERIES: usize = 13;
+/// The plots a drive cycle adds.
+const CYCLE_SERIES: [(&str, &str, rerun::Rgba32); 5] = [
+    ("vehicle_km_h/trace", "trace (km/h)", palette::GREY),
+    ("vehicle_km_h/vehicle", "vehicle (km/h)", palette::OUTPUT),
+    ("rider/throttle", "throttle (0–1)", palette::INPUT),
+    ("rider/brake", "brake (0–1)", palette::CLUTCH),
+    ("speed_error_km_h/error", "v − v_trace (km/h)", palette::OWC),
+];
 const FLUSH_ROWS: usize = 512;
 
 /// Logs a run into a recording stream.
@@ -87,6 +97,7 @@ pub struct Logger {
     steps: Vec<i64>,
     series: Vec<Series>,
     last_states: Option<(Gear, ClutchPhase, bool)>,
+    last_rider: Option<RiderState>,
 }
 
 fn v3(p: P2, z: f64) -> [f32; 3] {
@@ -143,7 +154,8 @@ impl Logger {
             ("shoe/swing_deg", "shoe swing (deg)", palette::SWINGING),
         ];
         let mut series = Vec::new();
-        for (path, name, color) in series_def {
+        let cycle_def = if plan.cycle { &CYCLE_SERIES[..] } else { &[] };
+        for &(path, name, color) in series_def.iter().chain(cycle_def) {
             let path = format!("plots/{path}");
             rec.log_static(
                 path.as_str(),
@@ -198,6 +210,19 @@ impl Logger {
                 .with_values([owc_label(true), owc_label(false)])
                 .with_colors([palette::OWC, palette::GREY]),
         )?;
+        if plan.cycle {
+            rec.log_static(
+                p::STATE_RIDER,
+                &StateConfiguration::new()
+                    .with_values(RiderState::ALL.map(RiderState::label))
+                    .with_colors([
+                        palette::INPUT,
+                        palette::LOCKED,
+                        palette::CLUTCH,
+                        palette::GREY,
+                    ]),
+            )?;
+        }
         rec.log_static(
             p::SCENE_DOC,
             &TextDocument::from_markdown(format!(
@@ -212,6 +237,7 @@ impl Logger {
             steps: Vec::new(),
             series,
             last_states: None,
+            last_rider: None,
         };
         logger.log_static_clutch()?;
         logger.log_gearbox(Gear::Rest, ClutchPhase::Open, true)?;
@@ -395,7 +421,14 @@ impl Logger {
             self.log_gearbox(f.gear, f.clutch, f.owc_locked)?;
             self.last_states = Some(states);
         }
-        let values = [
+        if let Some(r) = f.rider
+            && self.last_rider != Some(r.state)
+        {
+            self.rec
+                .log(p::STATE_RIDER, &StateChange::single(r.state.label()))?;
+            self.last_rider = Some(r.state);
+        }
+        let base = [
             rad_s_to_rpm(f.input.speed),
             rad_s_to_rpm(f.driven.speed),
             rad_s_to_rpm(f.output_speed),
@@ -410,6 +443,16 @@ impl Logger {
             f.clutch_heat_power * 1e-3,
             rad_to_deg(f.shoe.swing_angle),
         ];
+        let rider = f.rider.map(|r| {
+            [
+                m_s_to_km_h(r.trace_speed),
+                m_s_to_km_h(r.speed),
+                r.throttle,
+                r.brake,
+                -m_s_to_km_h(r.error),
+            ]
+        });
+        let values = base.iter().chain(rider.iter().flatten()).copied();
         self.times.push(f.t);
         self.steps.push(f.index as i64);
         for (s, v) in self.series.iter_mut().zip(values) {

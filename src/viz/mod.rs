@@ -40,12 +40,17 @@ pub fn plan_for(scenario: &Scenario) -> logger::RecordingPlan {
             .max(1.0),
         ratios: (sys.gearbox.first_ratio, sys.gearbox.second_ratio),
         carrier_frame: scenario.record.carrier_frame,
+        cycle: matches!(sys.drive, crate::physics::Drive::Cycle(_)),
     }
 }
 
 /// The time range the recording opens on: from the upshift start (or shoe contact) shortly
-/// before the first lock-up to just after it; the whole run if it never locks up.
+/// before the first lock-up to just after it; the whole run if it never locks up, and the
+/// whole cycle on a drive cycle (which shifts dozens of times).
 pub fn default_selection(summary: &RunSummary) -> Option<(f64, f64)> {
+    if summary.cycle.is_some() {
+        return Some((0.0, summary.end_time));
+    }
     let lock = summary
         .events
         .iter()

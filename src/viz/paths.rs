@@ -48,6 +48,13 @@ pub const PLOT_HEAT: &str = "plots/clutch_heat_kw";
 /// Shoe swing angle (deg) and peak pressure (MPa).
 pub const PLOT_SHOE: &str = "plots/shoe";
 
+/// A drive cycle's trace and vehicle speed, km/h.
+pub const PLOT_VEHICLE: &str = "plots/vehicle_km_h";
+/// A drive cycle's throttle and brake, 0 to 1.
+pub const PLOT_RIDER: &str = "plots/rider";
+/// A drive cycle's speed error v − v_trace, km/h.
+pub const PLOT_ERROR: &str = "plots/speed_error_km_h";
+
 /// State lanes.
 pub const STATES: &str = "states";
 /// Gear lane.
@@ -56,6 +63,8 @@ pub const STATE_GEAR: &str = "states/gear";
 pub const STATE_CLUTCH: &str = "states/centrifugal_clutch";
 /// One-way clutch lane.
 pub const STATE_OWC: &str = "states/one_way_clutch";
+/// A drive cycle's rider lane.
+pub const STATE_RIDER: &str = "states/rider";
 
 /// Text log of events.
 pub const EVENTS: &str = "events";

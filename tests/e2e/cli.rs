@@ -175,3 +175,141 @@ fn run_summary_json_lists_the_paper_events() {
     assert!(v["steps"].as_u64().expect("steps") > 10);
     assert_eq!(v["frames_logged"], 0);
 }
+
+#[test]
+fn bad_trace_files_exit_2_naming_the_file_and_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let cases = [
+        (
+            "unsorted.csv",
+            "time_s,speed_km_h\n0,0\n5,10\n5,20\n",
+            "unsorted.csv:4",
+            "increase strictly",
+        ),
+        (
+            "negative.csv",
+            "time_s,speed_km_h\n0,0\n1,-3\n",
+            "negative.csv:3",
+            ">= 0",
+        ),
+        (
+            "short.csv",
+            "time_s,speed_km_h\n0,0\n",
+            "short.csv",
+            "at least 2",
+        ),
+        (
+            "header.csv",
+            "t,v\n0,0\n1,1\n",
+            "header.csv:1",
+            "time_s,speed_km_h",
+        ),
+        (
+            "text.csv",
+            "time_s,speed_km_h\n0,0\n1,fast\n",
+            "text.csv:3",
+            "not a number",
+        ),
+    ];
+    for (file, body, at, rule) in cases {
+        std::fs::write(dir.path().join(file), body).expect("write");
+        let scene = format!("[load]\nkind = \"cycle\"\ntrace = \"{file}\"\n");
+        std::fs::write(dir.path().join("s.toml"), scene).expect("write");
+        for cmd in ["check", "run"] {
+            let out = clutchsim(dir.path(), &[cmd, "s.toml"]);
+            let (_, err) = text(&out);
+            assert_eq!(out.status.code(), Some(2), "{cmd} {file}: {err}");
+            assert!(
+                err.contains(at) && err.contains(rule),
+                "{cmd} {file}: {err}"
+            );
+        }
+    }
+    std::fs::write(
+        dir.path().join("s.toml"),
+        "[load]\nkind = \"cycle\"\ntrace = \"wmtc_part9\"\n",
+    )
+    .expect("write");
+    let out = clutchsim(dir.path(), &["check", "s.toml"]);
+    let (_, err) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("s.toml:3: load.trace") && err.contains("wmtc_part1"),
+        "{err}"
+    );
+    // A rider's key on the wrong kind of load is refused by name.
+    std::fs::write(
+        dir.path().join("s.toml"),
+        "[load]\nkind = \"scooter\"\ndriver_kp_per_km_h = 0.2\n",
+    )
+    .expect("write");
+    let (_, err) = text(&clutchsim(dir.path(), &["check", "s.toml"]));
+    assert!(
+        err.contains("s.toml:3: load.driver_kp_per_km_h") && err.contains("cycle"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_cycle_summary_has_the_documented_cycle_object() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("wmtc_part1_config_a.toml"),
+            "--summary-json",
+            "-",
+            "-q",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    let c = v["cycle"].as_object().expect("cycle object");
+    let keys: Vec<&str> = c.keys().map(String::as_str).collect();
+    let mut expected = vec![
+        "trace",
+        "duration_s",
+        "distance_km",
+        "trace_distance_km",
+        "speed_error_rms_km_h",
+        "speed_error_max_km_h",
+        "time_missed_s",
+        "upshifts",
+        "lock_ups",
+        "break_aways",
+        "downshifts",
+        "stops",
+        "slip_time_s",
+        "clutch_heat_j",
+        "brake_work_j",
+        "energy_per_km_j",
+    ];
+    expected.sort_unstable();
+    let mut keys = keys;
+    keys.sort_unstable();
+    assert_eq!(keys, expected);
+    assert_eq!(c["trace"], "wmtc_part1");
+    assert_eq!(c["stops"], 8);
+    let events = v["events"].as_array().expect("events");
+    let count = |k: &str| events.iter().filter(|e| e["kind"] == k).count();
+    assert_eq!(c["upshifts"], count("upshift_start"));
+    assert_eq!(c["downshifts"], count("downshift"));
+    assert_eq!(
+        c["clutch_heat_j"].as_f64(),
+        v["energy_j"]["clutch_heat"].as_f64()
+    );
+    // The paper scene has no cycle object.
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_a.toml"),
+            "--summary-json",
+            "-",
+            "-q",
+        ],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert!(v.get("cycle").is_none());
+}

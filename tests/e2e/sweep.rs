@@ -161,3 +161,43 @@ fn a_sweep_recording_reads_back_with_its_maps_and_series() {
         );
     }
 }
+
+#[test]
+fn a_sweep_over_a_cycle_adds_the_ride_columns() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "sweep",
+            &scene("wmtc_part1_config_a.toml"),
+            "--preload-n",
+            "90,135",
+            "--mass-kg",
+            "0.1",
+            "--out",
+            "c.csv",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    let csv = std::fs::read_to_string(dir.path().join("c.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            format!(
+                "{},{}",
+                clutchsim::sweep::CSV_HEADER,
+                clutchsim::sweep::CYCLE_COLUMNS
+            )
+            .as_str()
+        )
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "2 preloads × A and B");
+    for r in &rows {
+        assert_eq!(r.len(), 14);
+        let upshifts: usize = r[9].parse().expect("count");
+        assert!(upshifts >= 1, "{r:?}");
+    }
+}
