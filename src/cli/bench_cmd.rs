@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::BenchArgs;
+use super::out::outln;
 use crate::design::DesignPoint;
 use crate::physics::Configuration;
 use crate::scene::Scenario;
@@ -61,7 +62,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 summary = Some(sim::simulate(&s.system, &s.sim, &mut NullSink));
             });
             let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
-            println!(
+            outln!(
                 "sim {name}: {:.1} µs per run (median of {}), {:.0} simulated s per wall s; {} steps, {} rejected, {} evaluations, {} events",
                 wall * 1e6,
                 args.repeat * 20,
@@ -88,7 +89,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             });
             result?;
             per_thread.push(wall);
-            println!(
+            outln!(
                 "sweep {} designs (source grid, A and B) on {threads} thread(s): {:.3} s, {:.0} designs/s (median of {})",
                 points.len(),
                 wall,
@@ -96,10 +97,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 args.repeat
             );
         }
-        println!(
+        outln!(
             "sweep speed-up 1 → 2 threads: {:.2}× (linear would be 2.00×)",
             per_thread[0] / per_thread[1]
         );
+    }
+    if want("cycle") {
+        bench_cycle(args.repeat)?;
     }
     if want("surrogate") {
         bench_surrogate(args.repeat)?;
@@ -110,22 +114,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         std::fs::write(&scene, SCENES[2].1)?;
         let out = tmp.join("bench.rrd");
         let wall = median_secs(args.repeat, || {
-            let args = super::RunArgs {
-                scene: scene.clone(),
-                save: Some(out.clone()),
-                spawn: false,
-                connect: None,
-                stdout: false,
-                summary_json: None,
-                quiet: true,
-                set: super::SetArgs { set: Vec::new() },
-            };
+            let args = record_args(&scene, &out);
             if let Err(e) = super::run_cmd::run(&args) {
                 eprintln!("error: {e:#}");
             }
         });
         let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
-        println!(
+        outln!(
             "record paper_config_a.toml --save: {:.3} s end to end (median of {}), {:.1} MB",
             wall,
             args.repeat,
@@ -134,6 +129,77 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let _ = std::fs::remove_dir_all(&tmp);
     }
     Ok(())
+}
+
+/// The drive-cycle targets: one WMTC part 1 ride, the source's grid over it, and a recording.
+fn bench_cycle(repeat: usize) -> anyhow::Result<()> {
+    let scene = shipped("wmtc_part1_config_a.toml")?;
+    let pre = super::parse_values(study::PRELOAD_GRID, "preload")?;
+    let mass = super::parse_values(study::MASS_GRID, "mass")?;
+    let points = crate::sweep::grid(&Configuration::ALL, &pre, &mass, &study::SCALES);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut result = Ok(Vec::new());
+    let wall = median_secs(repeat.min(3), || {
+        result = crate::sweep::run(&scene, &points, 2, &|| {}, &never);
+    });
+    let rows = result?;
+    let locked = rows.iter().filter(|r| r.full_engagement.is_some()).count();
+    outln!(
+        "cycle sweep {} designs over WMTC part 1 (source grid, A and B) on 2 threads: {:.2} s, {:.2} ms per design-thread (median of {}); {} lock up at least once",
+        points.len(),
+        wall,
+        wall * 2.0 / points.len() as f64 * 1e3,
+        repeat.min(3),
+        locked
+    );
+    let tmp = tempfile_dir()?;
+    for (name, text) in &SCENES[3..] {
+        let s = shipped(name)?;
+        let mut summary = None;
+        let wall = median_secs(repeat * 4, || {
+            summary = Some(sim::simulate(&s.system, &s.sim, &mut NullSink));
+        });
+        let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
+        outln!(
+            "cycle {name}: {:.2} ms per 600 s ride (median of {}); {} steps, {} rejected, {} evaluations, {} events",
+            wall * 1e3,
+            repeat * 4,
+            r.steps,
+            r.rejected_steps,
+            r.evaluations,
+            r.events.len()
+        );
+        let path = tmp.join(name);
+        std::fs::write(&path, text)?;
+        let out = tmp.join("cycle.rrd");
+        let wall = median_secs(repeat, || {
+            let args = record_args(&path, &out);
+            if let Err(e) = super::run_cmd::run(&args) {
+                eprintln!("error: {e:#}");
+            }
+        });
+        let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+        outln!(
+            "cycle {name} --save: {:.2} s end to end (median of {repeat}), {:.1} MB",
+            wall,
+            size as f64 / 1e6,
+        );
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    Ok(())
+}
+
+fn record_args(scene: &Path, out: &Path) -> super::RunArgs {
+    super::RunArgs {
+        scene: scene.to_owned(),
+        save: Some(out.to_owned()),
+        spawn: false,
+        connect: None,
+        stdout: false,
+        summary_json: None,
+        quiet: true,
+        set: super::SetArgs { set: Vec::new() },
+    }
 }
 
 fn tempfile_dir() -> anyhow::Result<PathBuf> {
@@ -155,7 +221,7 @@ fn bench_surrogate(repeat: usize) -> anyhow::Result<()> {
                 correct += 1;
             }
         }
-        println!(
+        outln!(
             "surrogate {config}: accuracy {:.4} on {} random off-grid designs labelled by simulation",
             correct as f64 / designs.len() as f64,
             designs.len(),
@@ -186,12 +252,12 @@ fn bench_surrogate(repeat: usize) -> anyhow::Result<()> {
         let fixed_secs = median_secs(repeat.min(3), || {
             let _ = std::hint::black_box(crate::sweep::evaluate(&fixed, &d0));
         });
-        println!(
+        outln!(
             "surrogate {config}: one design in 10^6-step fixed-step style (max step 0.1 ms) {:.0} ms, {:.0}× the prediction",
             fixed_secs * 1e3,
             fixed_secs / one
         );
-        println!(
+        outln!(
             "surrogate {config}: 200×200 heatmap {:.1} ms; one design {:.2} µs predicted vs {:.1} µs simulated ({:.0}× faster)",
             grid_secs * 1e3,
             one * 1e6,
@@ -209,7 +275,7 @@ fn bench_surrogate(repeat: usize) -> anyhow::Result<()> {
     let wall = median_secs(1, || {
         let _ = crate::surrogate::train(&samples, &cfg, &mut |_, _| {});
     });
-    println!(
+    outln!(
         "surrogate training: {} epochs on {} designs (A) in {:.2} s",
         cfg.epochs,
         samples.len(),

@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use super::out::outln;
 use super::{ClutchArgs, parse_values};
 use crate::physics::{Clutch, Friction, ShoeAction};
 use crate::units::{rad_s_to_rpm, rad_to_deg, rpm_to_rad_s};
@@ -69,12 +70,12 @@ pub fn run(args: &ClutchArgs) -> anyhow::Result<()> {
     let clutch = &scenario.system.clutch;
     let c = characteristic(clutch, &rpms);
     if args.json {
-        println!("{}", serde_json::to_string(&c)?);
+        outln!("{}", serde_json::to_string(&c)?);
         return Ok(());
     }
     let p = clutch.params();
-    println!("{} ({})", scenario.name, args.scene.display());
-    println!(
+    outln!("{} ({})", scenario.name, args.scene.display());
+    outln!(
         "  {} shoes, m = {} kg, F_pre = {} N (in effect {:.3} N at geo_scale {}), k = {:.4} N/mm",
         p.shoes,
         p.shoe_mass,
@@ -83,7 +84,7 @@ pub fn run(args: &ClutchArgs) -> anyhow::Result<()> {
         p.geo_scale,
         clutch.spring_rate() * 1e-3
     );
-    println!(
+    outln!(
         "  lift-off {:.1} rpm; contact ω_e = {:.4} rad/s = {:.1} rpm; spring force at contact {:.3} N; release {:.1} rpm",
         c.lift_off_speed_rpm,
         c.contact_speed_rad_s,
@@ -91,17 +92,17 @@ pub fn run(args: &ClutchArgs) -> anyhow::Result<()> {
         c.spring_force_at_contact_n,
         rad_s_to_rpm(clutch.release_speed())
     );
-    println!(
+    outln!(
         "  energizing shoes self-lock at μ* = {:.4} (μ_s = {}, μ_d = {})",
-        c.self_lock_mu, p.mu_static, p.mu_dynamic
+        c.self_lock_mu,
+        p.mu_static,
+        p.mu_dynamic
     );
-    println!();
-    println!("  carrier   dynamic torque (N·m)    static torque (N·m)    p_a static    swing   on");
-    println!(
-        "    (rpm)   energiz.  de-energ.     energiz.  de-energ.    energ. (MPa)  (deg)   drum"
-    );
+    outln!();
+    outln!("  carrier   dynamic torque (N·m)    static torque (N·m)    p_a static    swing   on");
+    outln!("    (rpm)   energiz.  de-energ.     energiz.  de-energ.    energ. (MPa)  (deg)   drum");
     for pt in &c.points {
-        println!(
+        outln!(
             "  {:>7.0}  {:>9.3}  {:>9.3}    {:>9.3}  {:>9.3}    {:>10.4}  {:>6.3}   {}",
             pt.rpm,
             pt.torque_dynamic_energizing_nm,

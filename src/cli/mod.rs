@@ -4,6 +4,7 @@
 mod bench_cmd;
 mod cancel;
 mod clutch_cmd;
+mod out;
 mod run_cmd;
 mod surrogate_cmd;
 mod sweep_cmd;
@@ -14,6 +15,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use crate::scene::{Scenario, SceneError};
+use out::outln;
 
 /// Exit code for bad input: a scene, a flag or a data file that cannot be used.
 pub const EXIT_INPUT: u8 = 2;
@@ -24,6 +26,14 @@ pub const EXIT_INTERRUPTED: u8 = 130;
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+/// Exit code when the answer is "no design reaches the target" (`design`).
+pub const EXIT_NO_DESIGN: u8 = 3;
+
+/// `design` found no design that reaches the target (exit code 3; the answer is on stdout).
+#[derive(Debug, thiserror::Error)]
+#[error("no design in the search range reaches the target")]
+pub struct NoDesign;
 
 /// The run was interrupted by the user (exit code 130).
 #[derive(Debug, thiserror::Error)]
@@ -45,8 +55,14 @@ pub enum Command {
     /// Validate scene files (exit 0 when all are valid, 2 otherwise).
     Check {
         /// Scene files.
-        #[arg(required = true)]
+        #[arg(required = true, value_name = "SCENE.toml")]
         scenes: Vec<PathBuf>,
+        /// Print only errors and warnings.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Scene overrides, applied to every scene.
+        #[command(flatten)]
+        set: SetArgs,
     },
     /// Print the clutch characteristic: torques, pressure and swing over shoe-carrier speed.
     Clutch(ClutchArgs),
@@ -64,7 +80,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Join shard outputs of `sweep --shard K/N` into the file one process would have written.
     Merge(MergeArgs),
-    /// Find the preload (or shoe mass) that fully engages at a target input speed.
+    /// Find the preload (or shoe mass) that locks up at a target input speed (exit 3 when no
+    /// design in the range does).
     Design(DesignArgs),
     /// Train the engagement-prediction network on a sweep CSV.
     Train(TrainArgs),
@@ -80,14 +97,14 @@ pub enum Command {
 /// `clutchsim train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// Sweep CSV (from `clutchsim sweep`).
-    #[arg(long)]
-    pub data: PathBuf,
-    /// Configuration to learn [default: the only one in the data].
+    /// Sweep CSV to learn from (from `clutchsim sweep`).
+    #[arg(long, alias = "data", value_name = "FILE.csv")]
+    pub sweep: PathBuf,
+    /// Configuration to learn [default: the only one in the sweep].
     #[arg(long)]
     pub config: Option<String>,
     /// Output model file (.safetensors; complete or absent).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE.safetensors")]
     pub out: PathBuf,
     /// Training epochs.
     #[arg(long, default_value_t = 1000)]
@@ -116,7 +133,7 @@ pub struct TrainArgs {
 #[derive(Debug, Args)]
 pub struct PredictArgs {
     /// Model file.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE.safetensors")]
     pub model: PathBuf,
     /// Nominal spring preload, N.
     #[arg(long)]
@@ -127,16 +144,17 @@ pub struct PredictArgs {
     /// Geometry scale.
     #[arg(long, default_value_t = 1.0)]
     pub geo_scale: f64,
-    /// CSV of designs (columns spring_preload_n, shoe_mass_kg, optional geo_scale).
-    #[arg(long, conflicts_with_all = ["preload_n", "mass_kg"])]
+    /// CSV of designs (columns spring_preload_n, shoe_mass_kg, optional geo_scale and config;
+    /// a sweep CSV works).
+    #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["preload_n", "mass_kg"])]
     pub points: Option<PathBuf>,
-    /// The configuration the model must be for.
+    /// The configuration the model must be for [default: the model's].
     #[arg(long)]
     pub config: Option<String>,
     /// Use a model trained for another configuration than --config.
     #[arg(long)]
     pub allow_other_config: bool,
-    /// Print JSON.
+    /// Print JSON instead of CSV.
     #[arg(long)]
     pub json: bool,
 }
@@ -145,10 +163,11 @@ pub struct PredictArgs {
 #[derive(Debug, Args)]
 pub struct HeatmapArgs {
     /// Model file.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE.safetensors")]
     pub model: PathBuf,
-    /// Sweep CSV whose designs to draw as dots (and whose full-engagement map to show).
-    #[arg(long)]
+    /// Sweep CSV whose designs to draw as dots and whose lock-up speed map to show
+    /// [default: none].
+    #[arg(long, value_name = "FILE.csv")]
     pub sweep: Option<PathBuf>,
     /// Cells per axis.
     #[arg(long, default_value_t = 200)]
@@ -159,12 +178,16 @@ pub struct HeatmapArgs {
     /// Output recording.
     #[arg(long, value_name = "FILE.rrd")]
     pub save: PathBuf,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// `clutchsim sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// Scene whose drive and clutch the designs vary.
+    #[arg(value_name = "SCENE.toml")]
     pub scene: PathBuf,
     /// Nominal spring preloads, N: `start:stop:step` (inclusive) or a comma list.
     #[arg(long)]
@@ -175,19 +198,20 @@ pub struct SweepArgs {
     /// Geometry scales [default: the scene's].
     #[arg(long)]
     pub geo_scale: Option<String>,
-    /// Configurations.
-    #[arg(long, default_value = "A,B")]
-    pub configs: String,
+    /// Configurations, e.g. A,B [default: the scene's].
+    #[arg(long, alias = "configs", value_name = "A,B")]
+    pub config: Option<String>,
     /// Output CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// Also write the results as a Rerun recording.
+    /// Also write the results as a Rerun recording [default: none].
     #[arg(long, value_name = "FILE.rrd")]
     pub save: Option<PathBuf>,
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Compute only shard K of N (1-based), e.g. for an array job.
+    /// Compute only shard K of N (1-based), e.g. for an array job; writes FILE.csv.meta.json
+    /// beside the CSV for `merge` [default: the whole grid].
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// No progress bar or summary.
@@ -201,18 +225,25 @@ pub struct SweepArgs {
 /// `clutchsim merge`.
 #[derive(Debug, Args)]
 pub struct MergeArgs {
-    /// Shard CSV files, in any order.
-    #[arg(required = true)]
+    /// Shard CSV files of `sweep --shard K/N`, in any order (each with its PART.csv.meta.json).
+    #[arg(required = true, value_name = "PART.csv")]
     pub parts: Vec<PathBuf>,
     /// Output CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// Print only errors and warnings.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Merge a set that misses shards (or parts without their .meta.json), saying what is missing.
+    #[arg(long)]
+    pub allow_partial: bool,
 }
 
 /// `clutchsim design`.
 #[derive(Debug, Args)]
 pub struct DesignArgs {
     /// Scene whose drive to use.
+    #[arg(value_name = "SCENE.toml")]
     pub scene: PathBuf,
     /// Input speed at which the clutch should lock up, rpm.
     #[arg(long)]
@@ -229,9 +260,12 @@ pub struct DesignArgs {
     /// Search range of the unknown [default: 22.5 675 N or 0.01 0.15 kg, the source's grid].
     #[arg(long, num_args = 2, value_names = ["LOW", "HIGH"])]
     pub range: Option<Vec<f64>>,
-    /// Print JSON.
+    /// Print JSON (also when no design reaches the target: exit code 3).
     #[arg(long)]
     pub json: bool,
+    /// Print only the answer and errors (no scene warnings).
+    #[arg(long, short)]
+    pub quiet: bool,
     /// Scene overrides.
     #[command(flatten)]
     pub set: SetArgs,
@@ -240,7 +274,7 @@ pub struct DesignArgs {
 /// `clutchsim bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Sections to run (sim, sweep, surrogate, record); all when none is given.
+    /// Sections to run (sim, sweep, cycle, surrogate, record); all when none is given.
     pub only: Vec<String>,
     /// Repeats of the slow sections (the fast ones repeat 20× more); the median is reported.
     #[arg(long, default_value_t = 5)]
@@ -261,12 +295,25 @@ impl SetArgs {
     pub fn load(&self, path: &std::path::Path) -> Result<Scenario, SceneError> {
         Scenario::load(path, &self.set)
     }
+
+    /// Loads a scene and prints its warnings (keys changed without the keys they go with) on
+    /// standard error unless `quiet`.
+    pub fn load_warn(&self, path: &std::path::Path, quiet: bool) -> Result<Scenario, SceneError> {
+        let s = self.load(path)?;
+        if !quiet {
+            for w in &s.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        Ok(s)
+    }
 }
 
 /// `clutchsim clutch`.
 #[derive(Debug, Args)]
 pub struct ClutchArgs {
     /// Scene file whose `[clutch]` to characterise.
+    #[arg(value_name = "SCENE.toml")]
     pub scene: PathBuf,
     /// Shoe-carrier speeds, rpm: a list `0,1000,2500` or a range `start:stop:step`.
     #[arg(long, default_value = "0:8000:500")]
@@ -283,6 +330,7 @@ pub struct ClutchArgs {
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// Scene file.
+    #[arg(value_name = "SCENE.toml")]
     pub scene: PathBuf,
     /// Write the recording to FILE.rrd (complete or absent).
     #[arg(long, value_name = "FILE.rrd", group = "output")]
@@ -296,7 +344,7 @@ pub struct RunArgs {
     /// Write the recording to standard output.
     #[arg(long, group = "output")]
     pub stdout: bool,
-    /// Write the run summary as JSON to FILE, or `-` for standard output.
+    /// Write the run summary as JSON to FILE, or `-` for standard output [default: none].
     #[arg(long, value_name = "FILE|-")]
     pub summary_json: Option<PathBuf>,
     /// Print nothing but errors.
@@ -310,7 +358,7 @@ pub struct RunArgs {
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Check { scenes } => check(&scenes),
+        Command::Check { scenes, quiet, set } => check(&scenes, &set, quiet),
         Command::Clutch(args) => clutch_cmd::run(&args),
         Command::Run(args) => run_cmd::run(&args),
         Command::Bench(args) => bench_cmd::run(&args),
@@ -323,11 +371,21 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-fn check(scenes: &[PathBuf]) -> anyhow::Result<()> {
+fn check(scenes: &[PathBuf], set: &SetArgs, quiet: bool) -> anyhow::Result<()> {
     let mut failed = Vec::new();
     for path in scenes {
-        match Scenario::load(path, &[]) {
-            Ok(s) => println!("ok: {} ({})", path.display(), s.name),
+        match set.load(path) {
+            Ok(s) => {
+                for w in &s.warnings {
+                    eprintln!("warning: {w}");
+                }
+                if !quiet {
+                    outln!("ok: {} ({})", path.display(), s.title());
+                    if !s.defaults.is_empty() {
+                        outln!("  from defaults: {}", s.defaults.join("; "));
+                    }
+                }
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 failed.push(path.display().to_string());
@@ -338,11 +396,22 @@ fn check(scenes: &[PathBuf]) -> anyhow::Result<()> {
         Ok(())
     } else {
         Err(UsageError(format!(
-            "{} of {} scene files are invalid",
+            "{} of {} {} invalid",
             failed.len(),
-            scenes.len()
+            plural(scenes.len() as u64, "scene file"),
+            if failed.len() == 1 { "is" } else { "are" }
         ))
         .into())
+    }
+}
+
+/// "1 design", "2 designs": a count with its noun, singular or plural.
+pub fn plural(n: impl Into<u64>, noun: &str) -> String {
+    let n = n.into();
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
     }
 }
 
@@ -398,6 +467,13 @@ pub fn parse_values(text: &str, what: &str) -> Result<Vec<f64>, UsageError> {
 
 /// Prints an error chain and returns the exit code for it.
 pub fn report(err: &anyhow::Error) -> ExitCode {
+    // A closed standard output (`| head -1`) ends the command quietly, like the Unix tools.
+    if out::is_broken_pipe(err) {
+        return ExitCode::SUCCESS;
+    }
+    if err.downcast_ref::<NoDesign>().is_some() {
+        return ExitCode::from(EXIT_NO_DESIGN);
+    }
     eprintln!("error: {err:#}");
     if err.downcast_ref::<Interrupted>().is_some() {
         ExitCode::from(EXIT_INTERRUPTED)

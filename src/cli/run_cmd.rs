@@ -6,13 +6,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context as _;
 use serde::Serialize;
 
+use super::out::outln;
+use super::plural;
 use super::{Interrupted, RunArgs};
 use crate::scene::Scenario;
 use crate::sim::EventKind;
 use crate::sim::{
     self, Event, FrameSink, NullSink, RunSummary, SimMessage, SinkClosed, StopReason,
 };
-use crate::units::{m_s_to_km_h, rad_s_to_rpm};
+use crate::units::{fmt_num, m_s_to_km_h, rad_s_to_rpm};
 use crate::viz::logger::{self, Logger};
 use crate::viz::output::{Output, Recording};
 
@@ -53,7 +55,24 @@ struct JsonEngagement {
 }
 
 #[derive(Serialize)]
+struct JsonScene {
+    name: String,
+    overrides: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct JsonDesign {
+    config: &'static str,
+    shoe_mass_kg: f64,
+    spring_preload_n: f64,
+    spring_rate_n_per_mm: f64,
+    geo_scale: f64,
+}
+
+#[derive(Serialize)]
 struct JsonSummary {
+    scene: JsonScene,
+    design: JsonDesign,
     config: &'static str,
     full_engagement: Option<JsonEngagement>,
     events: Vec<JsonEvent>,
@@ -150,8 +169,20 @@ impl JsonCycle {
 }
 
 /// The summary JSON of a run.
-pub fn summary_json(s: &RunSummary) -> serde_json::Result<String> {
+pub fn summary_json(scenario: &Scenario, s: &RunSummary) -> serde_json::Result<String> {
+    let p = scenario.system.clutch.params();
     let j = JsonSummary {
+        scene: JsonScene {
+            name: scenario.name.clone(),
+            overrides: scenario.overrides.clone(),
+        },
+        design: JsonDesign {
+            config: s.config.name(),
+            shoe_mass_kg: p.shoe_mass,
+            spring_preload_n: p.spring_preload,
+            spring_rate_n_per_mm: scenario.system.clutch.spring_rate() * 1e-3,
+            geo_scale: p.geo_scale,
+        },
         config: s.config.name(),
         full_engagement: s.full_engagement.map(|(t, w)| JsonEngagement {
             t_s: t,
@@ -202,45 +233,77 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let scenario = args.set.load(&args.scene)?;
+    let scenario = args.set.load_warn(&args.scene, args.quiet)?;
     let output = output_of(args);
-    let summary = match Recording::open("clutchsim", &scenario.name, &output)? {
+    let summary = match Recording::open("clutchsim", &scenario.title(), &output)? {
         None => sim::simulate(&scenario.system, &scenario.sim, &mut NullSink)?,
         Some(recording) => record(&scenario, recording)?,
     };
     if !args.quiet {
-        eprintln!("{}: configuration {}", scenario.name, summary.config);
-        for e in &summary.events {
-            eprintln!("  {}", logger::event_line(e));
-        }
-        match summary.full_engagement {
-            Some((t, w)) => eprintln!(
-                "full engagement at t = {t:.4} s, input {:.1} rpm",
-                rad_s_to_rpm(w)
-            ),
-            None => eprintln!("no full engagement within the operating range"),
-        }
-        let e = &summary.energy;
-        eprintln!(
-            "energy: input {:.1} J, load {:.1} J, brake {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
-            e.input, e.load, e.brake, e.kinetic_change, e.clutch_heat, e.residual
-        );
-        if let (Some(j), Some(c)) = (JsonCycle::of(&summary), &summary.cycle) {
-            eprintln!("{}", j.table(c));
-        }
-        if let Output::Save(path) = &output {
-            eprintln!("wrote {} ({} frames)", path.display(), summary.frames);
+        // The summary is the result: standard output, unless that carries the recording or
+        // the JSON.
+        let machine_stdout = args.stdout
+            || args
+                .summary_json
+                .as_ref()
+                .is_some_and(|p| p.as_os_str() == "-");
+        let text = human_summary(&scenario, &summary, &output);
+        if machine_stdout {
+            eprintln!("{text}");
+        } else {
+            outln!("{text}");
         }
     }
     if let Some(path) = &args.summary_json {
-        let text = summary_json(&summary).context("encoding the summary")?;
+        let text = summary_json(&scenario, &summary).context("encoding the summary")?;
         if path.as_os_str() == "-" {
-            println!("{text}");
+            outln!("{text}");
         } else {
             crate::atomic::write(path, format!("{text}\n").as_bytes())?;
         }
     }
     Ok(())
+}
+
+/// The run's summary for people: the scene with its overrides, the design, the events, the
+/// first lock-up, the energy balance and, on a cycle, the cycle table.
+fn human_summary(scenario: &Scenario, summary: &RunSummary, output: &Output) -> String {
+    let mut t = format!("{}\n", scenario.title());
+    let p = scenario.system.clutch.params();
+    t += &format!(
+        "design: configuration {}, m = {} kg, F_pre = {} N, k = {} N/mm, geo_scale {}\n",
+        summary.config,
+        fmt_num(p.shoe_mass),
+        fmt_num(p.spring_preload),
+        fmt_num(scenario.system.clutch.spring_rate() * 1e-3),
+        fmt_num(p.geo_scale)
+    );
+    for e in &summary.events {
+        t += &format!("  {}\n", logger::event_line(e));
+    }
+    t += &match summary.full_engagement {
+        Some((time, w)) => format!(
+            "first lock-up at t = {time:.4} s, input {:.1} rpm\n",
+            rad_s_to_rpm(w)
+        ),
+        None => "no lock-up within the operating range\n".to_string(),
+    };
+    let e = &summary.energy;
+    t += &format!(
+        "energy: input {:.1} J, load {:.1} J, brake {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
+        e.input, e.load, e.brake, e.kinetic_change, e.clutch_heat, e.residual
+    );
+    if let (Some(j), Some(c)) = (JsonCycle::of(summary), &summary.cycle) {
+        t += &format!("\n{}", j.table(c));
+    }
+    if let Output::Save(path) = output {
+        t += &format!(
+            "\nwrote {} ({})",
+            path.display(),
+            plural(summary.frames, "frame")
+        );
+    }
+    t
 }
 
 /// Runs the simulation and logger threads and completes the recording.

@@ -4,11 +4,13 @@ use std::path::Path;
 
 use anyhow::Context as _;
 
+use super::out::outln;
 use super::{HeatmapArgs, PredictArgs, TrainArgs, UsageError};
 use crate::physics::Configuration;
 use crate::study;
 use crate::surrogate::{self, Model, Sample, TrainConfig};
 use crate::sweep::{self, CsvLine};
+use crate::units::fmt_num;
 use crate::viz::heatmap::{self, Dot, ProbabilityGrid};
 
 fn read_sweep(path: &Path) -> anyhow::Result<(Vec<CsvLine>, Vec<u8>)> {
@@ -54,6 +56,10 @@ fn pick_config(
     Ok(config)
 }
 
+/// Below this many held-out designs (or 10 of either class) `train` warns that its metrics
+/// say little.
+const MIN_MEANINGFUL_HELD_OUT: usize = 100;
+
 fn parse_hidden(text: &str) -> Result<Vec<usize>, UsageError> {
     text.split(',')
         .map(|s| {
@@ -67,8 +73,8 @@ fn parse_hidden(text: &str) -> Result<Vec<usize>, UsageError> {
 }
 
 pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
-    let (lines, bytes) = read_sweep(&args.data)?;
-    let config = pick_config(&lines, args.config.as_deref(), &args.data)?;
+    let (lines, bytes) = read_sweep(&args.sweep)?;
+    let config = pick_config(&lines, args.config.as_deref(), &args.sweep)?;
     let samples: Vec<Sample> = lines
         .iter()
         .filter(|l| l.point.config == config)
@@ -97,7 +103,7 @@ pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
         bar.inc(1);
         bar.set_message(format!("{loss:.5}"));
     })
-    .map_err(|e| UsageError(format!("{}: {e}", args.data.display())))?;
+    .map_err(|e| UsageError(format!("{}: {e}", args.sweep.display())))?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let mut model = outcome.model;
@@ -107,27 +113,38 @@ pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
         .save(&args.out)
         .with_context(|| format!("saving {}", args.out.display()))?;
     let m = &outcome.test_metrics;
-    println!(
+    let (held_pos, held_neg) = (m.tp + m.fn_, m.fp + m.tn);
+    if outcome.test_size < MIN_MEANINGFUL_HELD_OUT || held_pos.min(held_neg) < 10 {
+        eprintln!(
+            "warning: only {} held out ({held_pos} lock up, {held_neg} do not): these metrics say little; sweep a larger grid (the shipped models hold out 522)",
+            super::plural(outcome.test_size as u64, "design")
+        );
+    }
+    outln!(
         "configuration {config}: {} designs ({} train, {} held out), {} epochs in {wall:.1} s",
         samples.len(),
         outcome.train_size,
         outcome.test_size,
         cfg.epochs
     );
-    println!(
+    outln!(
         "held-out: accuracy {:.4}, precision {:.4}, recall {:.4}, F1 {:.4}, ROC-AUC {:.4}",
-        m.accuracy, m.precision, m.recall, m.f1, m.roc_auc
+        m.accuracy,
+        m.precision,
+        m.recall,
+        m.f1,
+        m.roc_auc
     );
-    println!("confusion matrix (rows: simulated, columns: predicted)");
-    println!("                 engaged  not engaged");
-    println!("  engaged     {:>10} {:>12}", m.tp, m.fn_);
-    println!("  not engaged {:>10} {:>12}", m.fp, m.tn);
+    outln!("confusion matrix (rows: simulated, columns: predicted)");
+    outln!("                 engaged  not engaged");
+    outln!("  engaged     {:>10} {:>12}", m.tp, m.fn_);
+    outln!("  not engaged {:>10} {:>12}", m.fp, m.tn);
     if outcome.misclassified.is_empty() {
-        println!("no held-out design is misclassified");
+        outln!("no held-out design is misclassified");
     } else {
-        println!("misclassified held-out designs:");
+        outln!("misclassified held-out designs:");
         for (s, p) in &outcome.misclassified {
-            println!(
+            outln!(
                 "  F_pre = {} N, m = {} kg, geo_scale = {}: simulated {}, predicted p = {p:.3}",
                 s.spring_preload_n,
                 s.shoe_mass_kg,
@@ -136,7 +153,7 @@ pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
             );
         }
     }
-    println!("wrote {}", args.out.display());
+    outln!("wrote {}", args.out.display());
     Ok(())
 }
 
@@ -160,7 +177,27 @@ pub fn load_model(path: &Path, expected: Option<&str>, allow_other: bool) -> any
 pub fn predict(args: &PredictArgs) -> anyhow::Result<()> {
     let model = load_model(&args.model, args.config.as_deref(), args.allow_other_config)?;
     let designs: Vec<[f64; 3]> = match (&args.points, args.preload_n, args.mass_kg) {
-        (Some(path), None, None) => read_points(path)?,
+        (Some(path), None, None) => {
+            let (designs, configs) = read_points(path)?;
+            let expected = match &args.config {
+                Some(c) => Some(
+                    c.parse::<Configuration>()
+                        .map_err(|m| UsageError(format!("--config: {m}")))?,
+                ),
+                None => model.metadata.configuration,
+            };
+            if let Some(expected) = expected
+                && !args.allow_other_config
+                && let Some((line, c)) = configs.iter().find(|(_, c)| *c != expected)
+            {
+                return Err(UsageError(format!(
+                    "{}:{line}: config {c}, but the model is for configuration {expected} (pass --allow-other-config to use it anyway)",
+                    path.display()
+                ))
+                .into());
+            }
+            designs
+        }
         (None, Some(f), Some(m)) => vec![[f, m, args.geo_scale]],
         _ => {
             return Err(
@@ -185,19 +222,23 @@ pub fn predict(args: &PredictArgs) -> anyhow::Result<()> {
                 serde_json::json!({"spring_preload_n": d[0], "shoe_mass_kg": d[1], "geo_scale": d[2], "probability": p, "engaged": *p >= 0.5})
             })
             .collect();
-        println!("{}", serde_json::Value::Array(v));
+        outln!("{}", serde_json::Value::Array(v));
     } else {
-        println!("spring_preload_n,shoe_mass_kg,geo_scale,probability,engaged");
+        outln!("spring_preload_n,shoe_mass_kg,geo_scale,probability,engaged");
         for (d, p) in designs.iter().zip(&p) {
-            println!("{},{},{},{p:.6},{}", d[0], d[1], d[2], *p >= 0.5);
+            outln!("{},{},{},{p:.6},{}", d[0], d[1], d[2], *p >= 0.5);
         }
     }
     Ok(())
 }
 
+/// A row's 1-based line and the configuration it names.
+type LineConfig = (usize, Configuration);
+
 /// Reads designs from a CSV with at least `spring_preload_n,shoe_mass_kg` (and optionally
-/// `geo_scale`, default 1) columns, in any order.
-fn read_points(path: &Path) -> anyhow::Result<Vec<[f64; 3]>> {
+/// `geo_scale`, default 1, and `config`) columns, in any order; with the (line, configuration)
+/// of every row that names one.
+fn read_points(path: &Path) -> anyhow::Result<(Vec<[f64; 3]>, Vec<LineConfig>)> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| UsageError(format!("{}: cannot read: {e}", path.display())))?;
     let mut lines = text.lines();
@@ -216,7 +257,9 @@ fn read_points(path: &Path) -> anyhow::Result<Vec<[f64; 3]>> {
         .into());
     };
     let ig = col("geo_scale");
+    let ic = col("config");
     let mut out = Vec::new();
+    let mut configs = Vec::new();
     for (n, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -241,8 +284,15 @@ fn read_points(path: &Path) -> anyhow::Result<Vec<[f64; 3]>> {
                 None => 1.0,
             },
         ]);
+        if let Some(i) = ic {
+            let c = f.get(i).copied().unwrap_or_default();
+            let c: Configuration = c
+                .parse()
+                .map_err(|m| UsageError(format!("{}: line {}: {m}", path.display(), n + 2)))?;
+            configs.push((n + 2, c));
+        }
     }
-    Ok(out)
+    Ok((out, configs))
 }
 
 pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
@@ -271,6 +321,30 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
             args.model.display()
         ))
     })?;
+    if let (Some(lines), Some(path)) = (&sweep, &args.sweep) {
+        if !lines.iter().any(|l| l.point.config == config) {
+            return Err(UsageError(format!(
+                "{} has no rows for configuration {config} (the model's)",
+                path.display()
+            ))
+            .into());
+        }
+        if !lines
+            .iter()
+            .any(|l| l.point.on_slice(config, args.geo_scale))
+        {
+            let mut scales: Vec<f64> = lines.iter().map(|l| l.point.scale).collect();
+            scales.sort_by(f64::total_cmp);
+            scales.dedup();
+            return Err(UsageError(format!(
+                "{} has no configuration-{config} rows at geo_scale {} (it holds {}): pass --geo-scale",
+                path.display(),
+                fmt_num(args.geo_scale),
+                scales.iter().map(|s| fmt_num(*s)).collect::<Vec<_>>().join(", ")
+            ))
+            .into());
+        }
+    }
     let dots: Vec<Dot> = sweep
         .as_ref()
         .map(|lines| heatmap::sweep_dots(&model, lines, config, args.geo_scale))
@@ -311,14 +385,15 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         .iter()
         .filter(|d| (d.probability >= 0.5) != d.engaged)
         .count();
-    eprintln!(
-        "wrote {}: {}×{} probabilities at geo_scale {}, {} simulated designs ({} misclassified)",
-        args.save.display(),
-        args.resolution,
-        args.resolution,
-        args.geo_scale,
-        dots.len(),
-        wrong
-    );
+    if !args.quiet {
+        outln!(
+            "wrote {}: {}×{} probabilities at geo_scale {}, {} ({wrong} misclassified)",
+            args.save.display(),
+            args.resolution,
+            args.resolution,
+            fmt_num(args.geo_scale),
+            super::plural(dots.len() as u64, "simulated design"),
+        );
+    }
     Ok(())
 }

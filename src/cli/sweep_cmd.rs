@@ -2,6 +2,7 @@
 
 use anyhow::Context as _;
 
+use super::out::outln;
 use super::{DesignArgs, Interrupted, MergeArgs, SweepArgs, UsageError, parse_values};
 use crate::atomic;
 use crate::physics::Configuration;
@@ -15,7 +16,7 @@ fn parse_configs(text: &str) -> Result<Vec<Configuration>, UsageError> {
     text.split(',')
         .map(|c| {
             c.parse::<Configuration>()
-                .map_err(|m| UsageError(format!("--configs: {m}")))
+                .map_err(|m| UsageError(format!("--config: {m}")))
         })
         .collect()
 }
@@ -38,19 +39,23 @@ fn parse_shard(text: &str) -> Result<(usize, usize), UsageError> {
 }
 
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
-    let scene = args.set.load(&args.scene)?;
+    let scene = args.set.load_warn(&args.scene, args.quiet)?;
     let preloads = parse_values(&args.preload_n, "--preload-n")?;
     let masses = parse_values(&args.mass_kg, "--mass-kg")?;
     let scales = match &args.geo_scale {
         Some(s) => parse_values(s, "--geo-scale")?,
         None => vec![scene.system.clutch.params().geo_scale],
     };
-    let configs = parse_configs(&args.configs)?;
-    let mut points = sweep::grid(&configs, &preloads, &masses, &scales);
-    if let Some(s) = &args.shard {
-        let (k, n) = parse_shard(s)?;
-        points = sweep::shard(&points, k, n);
-    }
+    let configs = match &args.config {
+        Some(c) => parse_configs(c)?,
+        None => vec![scene.system.config],
+    };
+    let grid = sweep::grid(&configs, &preloads, &masses, &scales);
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let points = match shard {
+        Some((k, n)) => sweep::shard(&grid, k, n),
+        None => grid.clone(),
+    };
     // The flags' values obey the clutch's own rules for these keys, named by flag.
     for (flag, values, limit) in [
         ("--preload-n", &preloads, limits::SPRING_PRELOAD_N),
@@ -96,19 +101,47 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         return Err(Interrupted.into());
     }
     let wall = start.elapsed().as_secs_f64();
-    atomic::write(&args.out, sweep::to_csv(&rows).as_bytes())?;
+    let csv = sweep::to_csv(&rows);
+    let mut wrote = vec![args.out.display().to_string()];
+    match shard {
+        Some((k, n)) => {
+            // The sidecar says what this part is; an old one must not describe the new CSV.
+            let meta_path = sweep::meta_path(&args.out);
+            atomic::discard(&meta_path);
+            let grid_text = sweep::grid_text(&grid);
+            let overrides = scene.overrides.join("\n");
+            let meta = sweep::ShardMeta {
+                format: sweep::SHARD_FORMAT.into(),
+                shard: k,
+                shards: n,
+                rows: rows.len(),
+                csv_sha256: crate::surrogate::sha256_hex(csv.as_bytes()),
+                grid_designs: grid.len(),
+                grid_sha256: crate::surrogate::sha256_hex(grid_text.as_bytes()),
+                grid: grid_text,
+                scene: scene.title(),
+                scene_sha256: crate::surrogate::sha256_hex(
+                    format!("{}\0{overrides}", scene.source).as_bytes(),
+                ),
+            };
+            atomic::write(&args.out, csv.as_bytes())?;
+            atomic::write(&meta_path, serde_json::to_string_pretty(&meta)?.as_bytes())?;
+            wrote.push(meta_path.display().to_string());
+        }
+        None => atomic::write(&args.out, csv.as_bytes())?,
+    }
     if let Some(rrd) = &args.save {
-        crate::viz::sweep_rec::save(rrd, &scene.name, &rows)?;
+        crate::viz::sweep_rec::save(rrd, &scene.title(), &rows)?;
+        wrote.push(rrd.display().to_string());
     }
     if !args.quiet {
-        let engaged = rows.iter().filter(|r| r.full_engagement.is_some()).count();
-        eprintln!(
-            "{} designs ({} engaged) in {:.3} s ({:.0} designs/s); wrote {}",
-            rows.len(),
-            engaged,
+        let locked = rows.iter().filter(|r| r.full_engagement.is_some()).count();
+        outln!(
+            "{} ({locked} lock up) in {:.3} s ({:.0} designs/s); wrote {}",
+            super::plural(rows.len() as u64, "design"),
             wall,
             rows.len() as f64 / wall,
-            args.out.display()
+            wrote.join(" and ")
         );
     }
     Ok(())
@@ -116,18 +149,88 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
 
 pub fn run_merge(args: &MergeArgs) -> anyhow::Result<()> {
     let mut parts = Vec::new();
+    let mut metas = Vec::new();
+    let mut unlabelled = Vec::new();
     for p in &args.parts {
+        let name = p.display().to_string();
         let text = std::fs::read_to_string(p)
-            .map_err(|e| UsageError(format!("{}: cannot read: {e}", p.display())))?;
-        parts.push((p.display().to_string(), text));
+            .map_err(|e| UsageError(format!("{name}: cannot read: {e}")))?;
+        let meta_path = sweep::meta_path(p);
+        match std::fs::read_to_string(&meta_path) {
+            Ok(json) => {
+                let meta: sweep::ShardMeta = serde_json::from_str(&json).map_err(|e| {
+                    UsageError(format!(
+                        "{}: not a shard description: {e}",
+                        meta_path.display()
+                    ))
+                })?;
+                if meta.csv_sha256 != crate::surrogate::sha256_hex(text.as_bytes()) {
+                    return Err(UsageError(format!(
+                        "{} describes another {name}: the CSV changed after its sweep (rerun shard {}/{})",
+                        meta_path.display(),
+                        meta.shard,
+                        meta.shards
+                    ))
+                    .into());
+                }
+                metas.push((name.clone(), meta));
+            }
+            Err(_) => unlabelled.push(name.clone()),
+        }
+        parts.push((name, text));
+    }
+    if !unlabelled.is_empty() && !args.allow_partial {
+        return Err(UsageError(format!(
+            "{} {} no .meta.json beside {}: not the output of sweep --shard K/N, or its sweep did not finish; pass --allow-partial to merge anyway",
+            unlabelled.join(", "),
+            if unlabelled.len() == 1 { "has" } else { "have" },
+            if unlabelled.len() == 1 { "it" } else { "them" },
+        ))
+        .into());
+    }
+    let mut missing = Vec::new();
+    if !metas.is_empty() {
+        missing = sweep::check_shards(&metas, args.allow_partial).map_err(UsageError)?;
     }
     let merged = sweep::merge(&parts).map_err(|e| UsageError(e.to_string()))?;
+    let rows = merged.lines().count() - 1;
+    if let Some((_, m)) = metas.first()
+        && missing.is_empty()
+        && unlabelled.is_empty()
+        && rows != m.grid_designs
+    {
+        return Err(UsageError(format!(
+            "the parts hold {rows} designs, but their grid has {}",
+            m.grid_designs
+        ))
+        .into());
+    }
     atomic::write(&args.out, merged.as_bytes())?;
+    if !missing.is_empty() || !unlabelled.is_empty() {
+        let total = metas
+            .first()
+            .map_or(String::new(), |(_, m)| format!(" of {}", m.grid_designs));
+        let mut what = Vec::new();
+        if !missing.is_empty() {
+            what.push(format!("missing {}", missing.join(", ")));
+        }
+        if !unlabelled.is_empty() {
+            what.push(format!(
+                "unchecked (no .meta.json): {}",
+                unlabelled.join(", ")
+            ));
+        }
+        eprintln!(
+            "warning: partial merge: {}; {} holds {rows}{total} designs",
+            what.join("; "),
+            args.out.display()
+        );
+    }
     Ok(())
 }
 
 pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
-    let scene = args.set.load(&args.scene)?;
+    let scene = args.set.load_warn(&args.scene, args.quiet)?;
     let config: Configuration = match &args.config {
         Some(c) => c
             .parse()
@@ -159,7 +262,26 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
         (range[0], range[1]),
     ) {
         Ok(r) => r,
-        Err(DesignError::Unreachable(m)) => return Err(UsageError(m).into()),
+        Err(DesignError::Unreachable(reason)) => {
+            // An answer, not bad input: said on standard output, with its own exit code.
+            if args.json {
+                let v = serde_json::json!({
+                    "found": false,
+                    "config": config.name(),
+                    "target_rpm": args.target_rpm,
+                    "unknown": match unknown {
+                        Unknown::Preload { .. } => "spring_preload_n",
+                        Unknown::Mass { .. } => "shoe_mass_kg",
+                    },
+                    "range": range,
+                    "reason": reason,
+                });
+                outln!("{v}");
+            } else {
+                outln!("configuration {config}: {reason}");
+            }
+            return Err(super::NoDesign.into());
+        }
         Err(e) => return Err(e).context("design search failed"),
     };
     let row = result.row;
@@ -168,6 +290,7 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
         .context("the design found does not engage")?;
     if args.json {
         let v = serde_json::json!({
+            "found": true,
             "config": config.name(),
             "spring_preload_n": row.point.preload,
             "shoe_mass_kg": row.point.mass,
@@ -178,13 +301,13 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
             "contact_speed_rpm": rad_s_to_rpm(row.contact_speed),
             "simulations": result.evaluations,
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
-            "configuration {config}: F_pre = {:.4} N, m = {:.5} kg (geo_scale {}) locks up at {:.2} rpm (target {}) after {:.3} s; contact speed {:.1} rpm; {} simulations",
-            row.point.preload,
-            row.point.mass,
-            row.point.scale,
+        outln!(
+            "configuration {config}: F_pre = {} N, m = {} kg (geo_scale {}) locks up at {:.2} rpm (target {}) after {:.3} s; contact speed {:.1} rpm; {} simulations",
+            fmt_num(round_to(row.point.preload, 4)),
+            fmt_num(round_to(row.point.mass, 5)),
+            fmt_num(row.point.scale),
             rad_s_to_rpm(w),
             args.target_rpm,
             t,
@@ -193,6 +316,12 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// `x` rounded to `decimals` places (for display).
+fn round_to(x: f64, decimals: i32) -> f64 {
+    let f = 10f64.powi(decimals);
+    (x * f).round() / f
 }
 
 fn range_or(given: &Option<Vec<f64>>, default: (f64, f64)) -> [f64; 2] {

@@ -104,6 +104,10 @@ pub struct Scenario {
     pub sim: SimOptions,
     /// Recording options.
     pub record: RecordSettings,
+    /// The tables that come from defaults, in words ("gearbox: Table 1 defaults ...").
+    pub defaults: Vec<String>,
+    /// What looks like a mistake but is valid: keys changed without the keys they go with.
+    pub warnings: Vec<String>,
 }
 
 impl Scenario {
@@ -165,7 +169,7 @@ impl Scenario {
                     err(Some(key.to_string()), None, format!("{m} (set with --set)"))
                 })?;
             }
-            toml::Value::Table(table)
+            toml::Value::Table(table.clone())
                 .try_into::<RawScene>()
                 .map_err(|e| {
                     let key = set_keys.last().map(|k| k.to_string());
@@ -181,7 +185,10 @@ impl Scenario {
             source,
             set_keys: &set_keys,
         };
-        validate(raw, &ck, overrides)
+        let mut scenario = validate(raw, &ck, overrides)?;
+        scenario.defaults = defaulted_tables(&table, &scenario);
+        scenario.warnings = coupled_geometry_warnings(&table, &ck);
+        Ok(scenario)
     }
 
     /// The system of this scene with another design point. The spring rate follows the preload
@@ -194,6 +201,16 @@ impl Scenario {
             config: point.config,
             ..self.system.clone()
         })
+    }
+
+    /// The scene's title with the `--set` overrides, as headers show it: "Paper case,
+    /// Configuration B, with gearbox.configuration=A".
+    pub fn title(&self) -> String {
+        if self.overrides.is_empty() {
+            self.name.clone()
+        } else {
+            format!("{}, with {}", self.name, self.overrides.join(", "))
+        }
     }
 
     /// The scene's own design.
@@ -672,7 +689,100 @@ fn validate(raw: RawScene, ck: &Checker, overrides: &[String]) -> Result<Scenari
             ..sim
         },
         record,
+        defaults: Vec::new(),
+        warnings: Vec::new(),
     })
+}
+
+/// Which whole tables the scene leaves to the defaults, said so a person notices.
+fn defaulted_tables(table: &toml::Table, s: &Scenario) -> Vec<String> {
+    let has = |k: &str| table.contains_key(k);
+    let mut out = Vec::new();
+    if !has("clutch") {
+        out.push("clutch: the source's clutch (m = 0.1 kg, F_pre = 100 N, 72.5 mm drum)".into());
+    }
+    if !has("gearbox") {
+        let g = &s.system.gearbox;
+        out.push(match s.system.drive {
+            crate::physics::Drive::Phases(_) => format!(
+                "gearbox: Table 1 defaults (n1 = {}, n2 = {}, I1 = I2 = {} kg·m², configuration A)",
+                fmt_num(g.first_ratio),
+                fmt_num(g.second_ratio),
+                fmt_num(g.input_inertia)
+            ),
+            _ => format!(
+                "gearbox: the scooter's (n1 = {}, n2 = {}, I1 = I2 = {:.4} kg·m² from the vehicle, configuration A)",
+                fmt_num(g.first_ratio),
+                fmt_num(g.second_ratio),
+                g.input_inertia
+            ),
+        });
+    }
+    if !has("load") {
+        out.push(
+            "load: the paper's phases (80 N·m against 30 N·m for 8 s, then braking with 250 N·m for 8 s)"
+                .into(),
+        );
+    }
+    out
+}
+
+/// Keys of the clutch's geometry that go together: changing the first alone keeps the others
+/// at the source's values, drawn for a 72.5 mm drum.
+pub const COUPLED_KEYS: [(&str, &[&str]); 3] = [
+    (
+        "drum_radius_mm",
+        &[
+            "pin_radius_mm",
+            "body_clearance_mm",
+            "lining_start_deg",
+            "lining_end_deg",
+            "linkage",
+        ],
+    ),
+    (
+        "pin_radius_mm",
+        &[
+            "drum_radius_mm",
+            "shoe_cm_radius_mm",
+            "centrifugal_arm_mm",
+            "spring_arm_own_mm",
+            "linkage",
+        ],
+    ),
+    ("shoes", &["lining_start_deg", "lining_end_deg", "linkage"]),
+];
+
+fn coupled_geometry_warnings(table: &toml::Table, ck: &Checker) -> Vec<String> {
+    let Some(clutch) = table.get("clutch").and_then(|c| c.as_table()) else {
+        return Vec::new();
+    };
+    let given = |k: &str| {
+        clutch.contains_key(k)
+            || (k == "linkage" && clutch.contains_key("spring_extension_at_contact_mm"))
+    };
+    COUPLED_KEYS
+        .iter()
+        .filter(|(key, _)| given(key))
+        .filter_map(|(key, deps)| {
+            let missing: Vec<&str> = deps.iter().copied().filter(|d| !given(d)).collect();
+            if missing.is_empty() {
+                return None;
+            }
+            let at = match find_key_line(ck.source, Some("clutch"), key) {
+                Some(l) => format!("{}:{l}", ck.path.display()),
+                None => format!("{} (--set)", ck.path.display()),
+            };
+            Some(format!(
+                "{at}: clutch.{key} is given but {} keep the source's values (drawn for its 72.5 mm drum); give them too, or scale the whole clutch with geo_scale",
+                missing
+                    .iter()
+                    .map(|m| if *m == "linkage" { "[clutch.linkage]".to_string() } else { m.to_string() })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+        .collect()
 }
 
 #[cfg(test)]

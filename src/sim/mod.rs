@@ -175,6 +175,23 @@ pub enum EventKind {
 }
 
 impl EventKind {
+    /// The words for people (the README's glossary): "lock-up", "break-away", ...
+    pub fn label(self) -> &'static str {
+        match self {
+            EventKind::ShoeContact => "shoe contact",
+            EventKind::UpshiftStart => "upshift start",
+            EventKind::LockUp => "lock-up",
+            EventKind::BreakAway => "break-away",
+            EventKind::Downshift => "downshift",
+            EventKind::ShoeRelease => "shoe release",
+            EventKind::OperatingLimit => "end of the operating range",
+            EventKind::VehicleStop => "vehicle stop",
+            EventKind::VehicleStart => "vehicle start",
+            EventKind::TraceMissStart => "off the trace",
+            EventKind::TraceMissEnd => "back on the trace",
+        }
+    }
+
     /// The snake_case name used in JSON and recordings.
     pub fn name(self) -> &'static str {
         match self {

@@ -687,7 +687,7 @@ pub fn event_line(e: &Event) -> String {
     format!(
         "#{} {} at t = {:.4} s: input {:.1} rpm, driven {:.1} rpm, τ_req {:.2} N·m vs T_s {:.2} N·m — {}",
         e.index,
-        e.kind.name(),
+        e.kind.label(),
         e.t,
         rad_s_to_rpm(e.input_speed),
         rad_s_to_rpm(e.driven_speed),
@@ -703,18 +703,18 @@ pub fn summary_markdown(title: &str, s: &RunSummary) -> String {
     match s.full_engagement {
         Some((t, w)) => {
             md += &format!(
-                "Full engagement (first lock-up) at **t = {t:.3} s, input {:.0} rpm**.\n\n",
+                "First lock-up at **t = {t:.3} s, input {:.0} rpm**.\n\n",
                 rad_s_to_rpm(w)
             )
         }
-        None => md += "**No full engagement** within the operating range.\n\n",
+        None => md += "**No lock-up** within the operating range.\n\n",
     }
     md += "| # | event | t (s) | input (rpm) | driven (rpm) |\n|---|---|---|---|---|\n";
     for e in &s.events {
         md += &format!(
             "| {} | {} | {:.4} | {:.1} | {:.1} |\n",
             e.index,
-            e.kind.name(),
+            e.kind.label(),
             e.t,
             rad_s_to_rpm(e.input_speed),
             rad_s_to_rpm(e.driven_speed)
@@ -722,9 +722,10 @@ pub fn summary_markdown(title: &str, s: &RunSummary) -> String {
     }
     let en = &s.energy;
     md += &format!(
-        "\n**Energy (kJ)**: input {:.3}, load {:.3}, kinetic change {:.3}, clutch heat {:.3}, residual {:.2e} J ({:.1e} of input).\n\n",
+        "\n**Energy (kJ)**: input {:.3}, load {:.3}, brake {:.3}, kinetic change {:.3}, clutch heat {:.3}, residual {:.2e} J ({:.1e} of input).\n\n",
         en.input * 1e-3,
         en.load * 1e-3,
+        en.brake * 1e-3,
         en.kinetic_change * 1e-3,
         en.clutch_heat * 1e-3,
         en.residual,

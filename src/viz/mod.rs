@@ -25,7 +25,7 @@ pub fn plan_for(scenario: &Scenario) -> logger::RecordingPlan {
     }
     let reference_speed = clutch.contact_speed() * 1.8;
     logger::RecordingPlan {
-        title: scenario.name.clone(),
+        title: scenario.title(),
         scene_text,
         drawing: geometry::ClutchDrawing::new(clutch),
         config: sys.config,

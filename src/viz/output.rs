@@ -54,11 +54,15 @@ impl Recording {
                 None,
             ),
             Output::Connect(url) => {
-                let rec = match url {
-                    Some(u) => builder.connect_grpc_opts(u.as_str()),
-                    None => builder.connect_grpc(),
-                }
-                .context("cannot connect to a Rerun viewer")?;
+                let url = url
+                    .clone()
+                    .unwrap_or_else(|| rerun::DEFAULT_CONNECT_URL.to_owned());
+                // The SDK retries a missing viewer forever and blocks once its queue is full:
+                // find out first, within seconds.
+                probe_viewer(&url)?;
+                let rec = builder
+                    .connect_grpc_opts(url.as_str())
+                    .context("cannot connect to a Rerun viewer")?;
                 (rec, None)
             }
             Output::Stdout => (
@@ -91,6 +95,40 @@ impl Recording {
         if let Some((tmp, _)) = &self.file {
             atomic::discard(tmp);
         }
+    }
+}
+
+/// No viewer listens at the address given to `--connect`.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "no Rerun viewer is listening at {url}: start one with `rerun` (pip install rerun-sdk==0.36.3) and run again, use --spawn to start one, or --save FILE.rrd to write a file"
+)]
+pub struct NoViewer {
+    /// The address.
+    pub url: String,
+}
+
+/// Checks within 3 s per address that something accepts connections at the viewer's host and
+/// port (`rerun+http://HOST:PORT/proxy`).
+fn probe_viewer(url: &str) -> anyhow::Result<()> {
+    use std::net::ToSocketAddrs as _;
+    let rest = url.split_once("://").map_or(url, |(_, rest)| rest);
+    let host_port = rest.split('/').next().unwrap_or(rest);
+    let addrs: Vec<_> = host_port
+        .to_socket_addrs()
+        .with_context(|| format!("--connect {url}: cannot resolve {host_port}"))?
+        .collect();
+    let timeout = std::time::Duration::from_secs(3);
+    if addrs
+        .iter()
+        .any(|a| std::net::TcpStream::connect_timeout(a, timeout).is_ok())
+    {
+        Ok(())
+    } else {
+        Err(NoViewer {
+            url: url.to_string(),
+        }
+        .into())
     }
 }
 

@@ -313,3 +313,113 @@ fn a_cycle_summary_has_the_documented_cycle_object() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     assert!(v.get("cycle").is_none());
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    // `clutchsim ... | head -1`: the reader goes away after one line.
+    let dir = tempfile::tempdir().expect("tempdir");
+    for args in [
+        vec![
+            "run",
+            &scene("paper_config_a.toml"),
+            "--summary-json",
+            "-",
+            "-q",
+        ],
+        vec!["clutch", &scene("paper_clutch.toml"), "--rpm", "0:8000:1"],
+    ] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_clutchsim"))
+            .args(&args)
+            .current_dir(dir.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("starts");
+        let mut stdout = child.stdout.take().expect("stdout");
+        let mut first = [0u8; 1];
+        std::io::Read::read_exact(&mut stdout, &mut first).expect("some output");
+        drop(stdout);
+        let out = child.wait_with_output().expect("exits");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn connect_without_a_viewer_fails_fast_naming_the_address() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A port nobody listens on: bind one, read it, let it go.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .expect("binds")
+        .local_addr()
+        .expect("addr")
+        .port();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let t0 = std::time::Instant::now();
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_a.toml"),
+            "--connect",
+            &url,
+            "-q",
+        ],
+    );
+    let (_, err) = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(t0.elapsed().as_secs() < 10, "took {:?}", t0.elapsed());
+    assert!(
+        err.contains(&url) && err.contains("--spawn") && err.contains("`rerun`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_says_what_comes_from_defaults_and_warns_on_lone_geometry() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(
+        dir.path().join("other.toml"),
+        "[clutch]\nshoes = 4\ndrum_radius_mm = 60\n",
+    )
+    .expect("write");
+    let out = clutchsim(dir.path(), &["check", "other.toml"]);
+    let (stdout, err) = text(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(stdout.contains("gearbox: Table 1 defaults"), "{stdout}");
+    assert!(stdout.contains("load: the paper's phases"), "{stdout}");
+    assert!(
+        err.contains("other.toml:3: clutch.drum_radius_mm is given but pin_radius_mm"),
+        "{err}"
+    );
+    // --set reaches check too, and the header names the override.
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "check",
+            &scene("paper_config_b.toml"),
+            "--set",
+            "gearbox.configuration=A",
+        ],
+    );
+    assert!(
+        text(&out).0.contains("with gearbox.configuration=A"),
+        "{:?}",
+        text(&out)
+    );
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_b.toml"),
+            "--set",
+            "gearbox.configuration=A",
+        ],
+    );
+    let (stdout, _) = text(&out);
+    assert!(
+        stdout.starts_with("Paper case, Configuration B, with gearbox.configuration=A\ndesign: configuration A, m = 0.2 kg, F_pre = 50 N"),
+        "{stdout}"
+    );
+}

@@ -62,7 +62,8 @@ fn shards_merge_to_the_single_process_csv_byte_for_byte() {
     assert!(csv.starts_with(
         "config,spring_preload_n,shoe_mass_kg,geo_scale,contact_speed_rad_s,contact_speed_rpm,engaged,full_engagement_rpm,lockup_time_s\n"
     ));
-    assert_eq!(csv.lines().count(), 1 + 2 * 4 * 2 * 2);
+    // The scene's configuration only (A), 4 preloads × 2 masses × 2 scales.
+    assert_eq!(csv.lines().count(), 1 + 4 * 2 * 2);
 }
 
 #[test]
@@ -73,7 +74,7 @@ fn bad_sweep_input_exits_2_and_writes_nothing() {
         ("--preload-n", "100:10:5", "--preload-n"),
         ("--mass-kg", "-0.1", "--mass-kg"),
         ("--shard", "4/3", "--shard"),
-        ("--configs", "A,C", "--configs"),
+        ("--config", "A,C", "--config"),
     ] {
         let mut args = vec![
             "sweep",
@@ -93,6 +94,16 @@ fn bad_sweep_input_exits_2_and_writes_nothing() {
     }
     std::fs::write(dir.path().join("junk.csv"), "a,b\n1,2\n").expect("write");
     let o = clutchsim(dir.path(), &["merge", "junk.csv", "--out", "m.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).1.contains("junk.csv has no .meta.json"),
+        "{:?}",
+        text(&o)
+    );
+    let o = clutchsim(
+        dir.path(),
+        &["merge", "junk.csv", "--out", "m.csv", "--allow-partial"],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("junk.csv: line 1"), "{:?}", text(&o));
 }
@@ -129,8 +140,105 @@ fn design_finds_the_preload_for_a_target_speed() {
             "0.1",
         ],
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).1.contains("no preload"), "{:?}", text(&o));
+    // "No design reaches the target" is an answer: exit 3, said on standard output.
+    assert_eq!(o.status.code(), Some(3), "{:?}", text(&o));
+    assert!(
+        text(&o).0.contains("no preload from 22.5 to 675 N"),
+        "{:?}",
+        text(&o)
+    );
+    let mut json = vec![
+        "design",
+        s.as_str(),
+        "--target-rpm",
+        "20000",
+        "--mass-kg",
+        "0.1",
+        "--json",
+    ];
+    let o = clutchsim(dir.path(), &json);
+    assert_eq!(o.status.code(), Some(3));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert_eq!(v["found"], false);
+    json.pop();
+}
+
+#[test]
+fn merge_refuses_a_partial_set_and_says_what_is_missing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    for k in ["1/4", "2/4", "4/4"] {
+        let out = format!("p{}.csv", &k[..1]);
+        let mut a = vec![
+            "sweep",
+            s.as_str(),
+            "--out",
+            out.as_str(),
+            "-q",
+            "--shard",
+            k,
+        ];
+        a.extend(GRID);
+        let o = clutchsim(dir.path(), &a);
+        assert!(o.status.success(), "{:?}", text(&o));
+        assert!(dir.path().join(format!("{out}.meta.json")).exists());
+    }
+    let o = clutchsim(
+        dir.path(),
+        &["merge", "p1.csv", "p2.csv", "p4.csv", "--out", "m.csv"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(
+        text(&o).1.contains("missing 3/4 (3 of 4 shards given)"),
+        "{:?}",
+        text(&o)
+    );
+    assert!(!dir.path().join("m.csv").exists(), "nothing is written");
+    // Duplicates and a shard of another grid are refused too.
+    let o = clutchsim(dir.path(), &["merge", "p1.csv", "p1.csv", "--out", "m.csv"]);
+    assert!(text(&o).1.contains("given twice"), "{:?}", text(&o));
+    let mut a = vec![
+        "sweep",
+        s.as_str(),
+        "--out",
+        "x3.csv",
+        "-q",
+        "--shard",
+        "3/4",
+    ];
+    a.extend(["--preload-n", "60,140", "--mass-kg", "0.1"]);
+    assert!(clutchsim(dir.path(), &a).status.success());
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "merge", "p1.csv", "p2.csv", "x3.csv", "p4.csv", "--out", "m.csv",
+        ],
+    );
+    assert!(text(&o).1.contains("another grid"), "{:?}", text(&o));
+    // An edited CSV no longer matches its description.
+    std::fs::copy(dir.path().join("p1.csv"), dir.path().join("e.csv")).expect("copy");
+    std::fs::copy(
+        dir.path().join("p2.csv.meta.json"),
+        dir.path().join("e.csv.meta.json"),
+    )
+    .expect("copy");
+    let o = clutchsim(dir.path(), &["merge", "e.csv", "--out", "m.csv"]);
+    assert!(text(&o).1.contains("describes another"), "{:?}", text(&o));
+    // --allow-partial merges and says what is missing.
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "merge",
+            "p1.csv",
+            "p2.csv",
+            "p4.csv",
+            "--out",
+            "m.csv",
+            "--allow-partial",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert!(text(&o).1.contains("missing 3/4"), "{:?}", text(&o));
 }
 
 #[test]
@@ -194,7 +302,7 @@ fn a_sweep_over_a_cycle_adds_the_ride_columns() {
         )
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 4, "2 preloads × A and B");
+    assert_eq!(rows.len(), 2, "2 preloads × the scene's configuration");
     for r in &rows {
         assert_eq!(r.len(), 14);
         let upshifts: usize = r[9].parse().expect("count");
