@@ -2,6 +2,7 @@
 
 mod cli;
 mod properties;
+mod readme;
 mod recording;
 mod surrogate;
 mod sweep;
