@@ -69,10 +69,14 @@ impl TrainConfig {
             return Err(invalid("hidden", &self.hidden, "1 to 32 hidden layers"));
         }
         if self.hidden.iter().any(|&w| w == 0 || w > MAX_WIDTH) {
-            return Err(invalid("hidden", &self.hidden, "every width in 1..=4096"));
+            return Err(invalid(
+                "hidden",
+                &self.hidden,
+                "every width from 1 to 4096",
+            ));
         }
         if self.epochs == 0 || self.epochs > MAX_EPOCHS {
-            return Err(invalid("epochs", self.epochs, "1..=1000000"));
+            return Err(invalid("epochs", self.epochs, "1 to 1000000"));
         }
         if self.batch_size == 0 {
             return Err(invalid("batch_size", self.batch_size, "at least 1"));

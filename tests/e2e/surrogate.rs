@@ -256,3 +256,86 @@ fn the_engagement_map_appears_only_for_scenes_inside_the_networks_study() {
     ));
     assert!(!has_engagement_map("paper_config_a.toml", &[]));
 }
+
+#[test]
+fn the_network_commands_refuse_data_of_another_configuration() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    let sweep = [
+        "sweep",
+        &s,
+        "--preload-n",
+        "50:650:100",
+        "--mass-kg",
+        "0.02:0.14:0.04",
+        "--config",
+        "A,B",
+        "--out",
+        "g.csv",
+        "-q",
+    ];
+    assert!(clutchsim(dir.path(), &sweep).status.success());
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "train",
+            "--sweep",
+            "g.csv",
+            "--config",
+            "A",
+            "--out",
+            "a.safetensors",
+            "--epochs",
+            "20",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    // 28 designs, 6 held out: the metrics mean little, and train says so.
+    assert!(
+        text(&o).1.contains("warning: only 6 designs held out"),
+        "{:?}",
+        text(&o)
+    );
+    // A sweep CSV as --points: its config column must match the model.
+    let o = clutchsim(
+        dir.path(),
+        &["predict", "--model", "a.safetensors", "--points", "g.csv"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(
+        text(&o)
+            .1
+            .contains("config B, but the model is for configuration A"),
+        "{:?}",
+        text(&o)
+    );
+    // A B-only sweep for an A model's heatmap.
+    let csv = std::fs::read_to_string(dir.path().join("g.csv")).expect("csv");
+    let b: String = csv
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| *i == 0 || l.starts_with("B,"))
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.path().join("b.csv"), b).expect("write");
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "heatmap",
+            "--model",
+            "a.safetensors",
+            "--sweep",
+            "b.csv",
+            "--save",
+            "h.rrd",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(
+        text(&o).1.contains("no rows for configuration A"),
+        "{:?}",
+        text(&o)
+    );
+    assert!(!dir.path().join("h.rrd").exists());
+}
