@@ -13,7 +13,7 @@ use crate::sim::{self, NullSink};
 use crate::study;
 
 /// The shipped scenes the bench measures, compiled in so an installed binary can run it.
-const SCENES: [(&str, &str); 3] = [
+const SCENES: [(&str, &str); 5] = [
     (
         "scooter_config_a.toml",
         include_str!("../../scenes/scooter_config_a.toml"),
@@ -25,6 +25,14 @@ const SCENES: [(&str, &str); 3] = [
     (
         "paper_config_a.toml",
         include_str!("../../scenes/paper_config_a.toml"),
+    ),
+    (
+        "wmtc_part1_config_a.toml",
+        include_str!("../../scenes/wmtc_part1_config_a.toml"),
+    ),
+    (
+        "wmtc_part1_config_b.toml",
+        include_str!("../../scenes/wmtc_part1_config_b.toml"),
     ),
 ];
 
@@ -55,7 +63,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
     let want = |name: &str| args.only.is_empty() || args.only.iter().any(|o| o == name);
     if want("sim") {
-        for (name, _) in SCENES {
+        for (name, _) in &SCENES[..3] {
             let s = shipped(name)?;
             let mut summary = None;
             let wall = median_secs(args.repeat * 20, || {

@@ -143,8 +143,12 @@ impl JsonCycle {
             self.time_missed_s
         );
         t += &format!(
-            "  shifts           {} upshifts, {} lock-ups, {} break-aways, {} downshifts, {} stops\n",
-            self.upshifts, self.lock_ups, self.break_aways, self.downshifts, self.stops
+            "  shifts           {}, {}, {}, {}, {}\n",
+            plural(self.upshifts as u64, "upshift"),
+            plural(self.lock_ups as u64, "lock-up"),
+            plural(self.break_aways as u64, "break-away"),
+            plural(self.downshifts as u64, "downshift"),
+            plural(self.stops as u64, "stop")
         );
         t += &format!(
             "  clutch           slipping {:.1} s, heat {:.1} kJ\n",

@@ -8,6 +8,7 @@
 //! ```text
 //! e      = v_trace(t) − v                                  (m/s)
 //! F_ff   = R(v) + M_eq·a_trace(t + t_preview)              (N at the wheel)
+//!          a_trace: the trace's slope made continuous (linear between segment midpoints)
 //! u_ff   = F_ff·r_r / (n_eff·T_motor(ω1))   if F_ff ≥ 0    (throttle that delivers it)
 //!        = F_ff·r_r / T_brake,max           if F_ff < 0    (brake that delivers it)
 //! u      = clamp(u_ff + k_p·e + k_i·∫e dt, −1, 1)               (k_p per m/s, k_i per m)
@@ -27,6 +28,10 @@ pub struct SpeedTrace {
     name: String,
     times: Vec<f64>,
     speeds: Vec<f64>,
+    /// Knots of the continuous acceleration: the start, every segment's midpoint, the end.
+    accel_times: Vec<f64>,
+    /// The acceleration at the knots: 0 at both ends, each segment's slope at its midpoint.
+    accels: Vec<f64>,
 }
 
 /// Why a list of trace points is not a trace; `index` is the 0-based point.
@@ -72,11 +77,52 @@ impl SpeedTrace {
                 });
             }
         }
+        let times: Vec<f64> = points.iter().map(|p| p.0).collect();
+        let speeds: Vec<f64> = points.iter().map(|p| p.1).collect();
+        let mut accel_times = vec![times[0]];
+        let mut accels = vec![0.0];
+        for k in 0..times.len() - 1 {
+            accel_times.push(0.5 * (times[k] + times[k + 1]));
+            accels.push((speeds[k + 1] - speeds[k]) / (times[k + 1] - times[k]));
+        }
+        accel_times.push(times[times.len() - 1]);
+        accels.push(0.0);
         Ok(SpeedTrace {
             name: name.to_string(),
-            times: points.iter().map(|p| p.0).collect(),
-            speeds: points.iter().map(|p| p.1).collect(),
+            times,
+            speeds,
+            accel_times,
+            accels,
         })
+    }
+
+    /// The knots of [`SpeedTrace::acceleration_on`], s: the trace's start and end and every
+    /// segment's midpoint.
+    pub fn acceleration_knots(&self) -> &[f64] {
+        &self.accel_times
+    }
+
+    /// The piece of the continuous acceleration that holds t: an interval between knots, or
+    /// the last index (zero acceleration) outside the trace.
+    pub fn acceleration_piece(&self, t: f64) -> usize {
+        let k = &self.accel_times;
+        let outside = k.len() - 1;
+        if t < k[0] || t >= k[outside] {
+            return outside;
+        }
+        self.accel_times.partition_point(|&x| x <= t) - 1
+    }
+
+    /// The trace's acceleration made continuous, m/s²: linear between each segment's slope at
+    /// its midpoint, zero at the ends and outside. It is what a rider reads ahead: unlike the
+    /// piecewise-constant slope, it never jumps, so neither does the command built on it.
+    /// Extended linearly beyond piece `piece` (frozen between breakpoints).
+    pub fn acceleration_on(&self, piece: usize, t: f64) -> f64 {
+        let (k, a) = (&self.accel_times, &self.accels);
+        if piece + 1 >= k.len() {
+            return 0.0;
+        }
+        a[piece] + (a[piece + 1] - a[piece]) * (t - k[piece]) / (k[piece + 1] - k[piece])
     }
 
     /// The trace's name (a built-in name or the file's).
@@ -171,19 +217,17 @@ pub struct Rider {
 }
 
 impl Rider {
-    /// The default rider: k_p = 0.3 per km/h (1.08 per m/s), k_i = 0.1 per m, a 0.5 s
-    /// preview and 600 N·m of wheel brake.
+    /// The default rider: k_p = KP_DEFAULT_PER_KM_H per km/h, k_i = 0.1 per m, a 0.5 s
+    /// preview and 600 N·m of wheel brake (the figures behind them are in the README).
     ///
     /// Chrono's speed controller uses k_p ≈ 0.4 per m/s on a throttle of its own scale; with
-    /// the feedforward carrying the mean torque, this loop can be stiffer. On WMTC part 1 with
-    /// the source's scooter, 0.1 per km/h and 0.02 per m keep 67 % of the unsaturated ride
-    /// within 1 km/h of the trace, 0.3 and 0.1 keep 95 % (RMS 0.55 km/h), and 0.5 and 0.1
-    /// keep 97 % at 23 % more integrator steps. The preview anticipates the trace's slope
-    /// without launching long before it. 600 N·m at the wheel decelerates the 200 kg scooter
-    /// with the source's lumped shaft inertias at about 1.3 m/s², more than WMTC asks.
+    /// the feedforward carrying the mean torque, this loop can be stiffer. A 0.5 s preview
+    /// reads each 1 s segment's slope at its midpoint when the segment starts, so its
+    /// breakpoints fall on the trace's own. 600 N·m at the wheel decelerates the 200 kg
+    /// scooter with the source's lumped shaft inertias at about 1.3 m/s², more than WMTC asks.
     pub fn default_for_wmtc() -> Self {
         Rider {
-            kp: 0.3 * 3.6,
+            kp: KP_DEFAULT_PER_KM_H * 3.6,
             ki: 0.1,
             preview: 0.5,
             brake_max_torque: 600.0,
@@ -208,11 +252,15 @@ pub struct Cycle {
     pub trace_tolerance: f64,
 }
 
+/// The default proportional gain, per km/h of speed error.
+pub const KP_DEFAULT_PER_KM_H: f64 = 0.3;
+
 impl Cycle {
-    /// Whether the trace says "stand still" on the segments at t and at t + t_preview: then
-    /// the rider brakes fully to rest and holds the brake.
-    pub fn stopped(&self, segment: usize, preview_segment: usize) -> bool {
-        self.trace.at_rest_on(segment) && self.trace.at_rest_on(preview_segment)
+    /// Whether the trace says "stand still" at t and at t + t_preview: then the rider brakes
+    /// fully to rest and holds the brake.
+    pub fn stopped(&self, t: f64) -> bool {
+        let tr = &self.trace;
+        tr.at_rest_on(tr.segment(t)) && tr.at_rest_on(tr.segment(t + self.rider.preview))
     }
 }
 
@@ -239,6 +287,22 @@ mod tests {
         assert_eq!(t.distance(), 50.0 + 100.0 + 50.0);
         assert_eq!(t.max_slope(), 1.0);
         assert!(!t.at_rest_on(0));
+    }
+
+    #[test]
+    fn the_continuous_acceleration_passes_each_slope_at_its_midpoint() {
+        let t = trace();
+        let a = |x: f64| t.acceleration_on(t.acceleration_piece(x), x);
+        assert_eq!(a(5.0), 1.0);
+        assert_eq!(a(15.0), 0.0);
+        assert_eq!(a(25.0), -1.0);
+        assert_eq!(a(10.0), 0.5, "halfway between 1 and 0");
+        assert_eq!((a(0.0), a(2.5)), (0.0, 0.5), "from zero at the start");
+        assert_eq!((a(30.0), a(40.0), a(-1.0)), (0.0, 0.0, 0.0));
+        // Continuous at every knot.
+        for &k in t.acceleration_knots() {
+            assert!((a(k - 1e-9) - a(k)).abs() < 1e-6, "at {k}");
+        }
     }
 
     #[test]

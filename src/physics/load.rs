@@ -144,9 +144,16 @@ impl Scooter {
     pub fn load_torque(&self, omega_out: f64) -> f64 {
         let v = self.rear_wheel_radius * omega_out;
         let weight = self.vehicle_mass * self.gravity;
+        // cos 0 = 1 and sin 0 = 0 exactly: skip the trigonometry on a level road (the common
+        // case, evaluated at every stage of every step).
+        let (cos, sin) = if self.grade == 0.0 {
+            (1.0, 0.0)
+        } else {
+            (self.grade.cos(), self.grade.sin())
+        };
         let road = 0.5 * self.air_density * self.drag_area * v * v
-            + self.rolling_coefficient * weight * self.grade.cos()
-            + weight * self.grade.sin();
+            + self.rolling_coefficient * weight * cos
+            + weight * sin;
         road * self.rear_wheel_radius
     }
 }

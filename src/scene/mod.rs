@@ -74,13 +74,13 @@ impl Default for RecordSettings {
 
 impl RecordSettings {
     /// A drive cycle's defaults: 600 s with dozens of events stays a comfortable file at
-    /// 10 frames/s between events and 1 kHz in the ±50 ms windows around them.
+    /// 10 frames/s between events and 500 Hz in the ±50 ms windows around them.
     pub fn cycle() -> Self {
         RecordSettings {
             frames: FrameRate {
                 rate_hz: 10.0,
                 event_window_s: 0.05,
-                event_rate_hz: 1000.0,
+                event_rate_hz: 500.0,
             },
             ..RecordSettings::default()
         }
@@ -664,8 +664,8 @@ impl Checker<'_> {
 fn validate(raw: RawScene, ck: &Checker, overrides: &[String]) -> Result<Scenario, SceneError> {
     let clutch = clutch::clutch(&raw.clutch, ck)?;
     let d = drive::drive(&raw.gearbox, raw.load.as_ref(), ck)?;
-    let sim = options::sim(&raw.sim, d.duration, ck)?;
     let cycle = matches!(d.drive, crate::physics::Drive::Cycle(_));
+    let sim = options::sim(&raw.sim, d.duration, ck)?;
     let record = options::record(&raw.record, cycle, ck)?;
     let name = raw.name.unwrap_or_else(|| {
         ck.path

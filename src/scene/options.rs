@@ -12,6 +12,7 @@ pub(super) fn sim(s: &RawSim, duration: f64, ck: &Checker) -> Result<SimOptions,
         duration,
         ..SimOptions::default()
     };
+
     if let Some(d) = s.duration_s {
         o.duration = d;
     }

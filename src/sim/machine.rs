@@ -53,7 +53,7 @@ pub(super) struct Ctx {
 /// zero the feedforward is on, whether the vehicle is off the trace, and the hold at a stop.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct RiderCtx {
-    /// The trace segment at t + t_preview.
+    /// The piece of the trace's continuous acceleration at t + t_preview.
     pub preview_segment: usize,
     /// Braking (u < 0) rather than on the throttle.
     pub braking: bool,
@@ -142,6 +142,29 @@ impl RiderCtx {
     }
 }
 
+/// The quantities several guards at one state share, computed on first use.
+#[derive(Default)]
+pub(super) struct Memo {
+    rider: Option<Option<RiderOut>>,
+    dynamics: Option<Dynamics>,
+}
+
+impl Memo {
+    fn rider(&mut self, m: &Model, ctx: &Ctx, t: f64, y: &State) -> Option<RiderOut> {
+        *self.rider.get_or_insert_with(|| m.rider(ctx, t, y))
+    }
+
+    fn dynamics(&mut self, m: &Model, ctx: &Ctx, t: f64, y: &State) -> Dynamics {
+        if let Some(d) = self.dynamics {
+            return d;
+        }
+        let r = self.rider(m, ctx, t, y);
+        let d = m.dynamics_with(ctx, y, r.as_ref());
+        self.dynamics = Some(d);
+        d
+    }
+}
+
 /// What a located guard crossing (or a violated condition after a change of context) does.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Transition {
@@ -189,9 +212,8 @@ impl Model<'_> {
         };
         if let Some(c) = self.cycle() {
             ctx.phase = c.trace.segment(0.0);
-            ctx.rider.preview_segment = c.trace.segment(c.rider.preview);
-            ctx.rider
-                .set_hold(c.stopped(ctx.phase, ctx.rider.preview_segment));
+            ctx.rider.preview_segment = c.trace.acceleration_piece(c.rider.preview);
+            ctx.rider.set_hold(c.stopped(0.0));
         }
         ctx
     }
@@ -245,7 +267,7 @@ impl Model<'_> {
         let inertia = g.input_inertia * ratio * ratio + g.driven_inertia * g.second_ratio.powi(2);
         let slope = c
             .trace
-            .slope(ctx.rider.preview_segment, t + c.rider.preview);
+            .acceleration_on(ctx.rider.preview_segment, t + c.rider.preview);
         let ff_force = s.load_torque(w_out) / r_r + inertia / (r_r * r_r) * slope;
         let ff_torque = ff_force * r_r;
         let ff = if ctx.rider.ff_drive {
@@ -276,6 +298,12 @@ impl Model<'_> {
     /// (T_in, T_out, T_brake): input torque, load at the output (road load plus brake) and
     /// the brake's part of it, N·m.
     pub fn torques(&self, ctx: &Ctx, t: f64, y: &State) -> (f64, f64, f64) {
+        let r = self.rider(ctx, t, y);
+        self.torques_with(ctx, y, r.as_ref())
+    }
+
+    /// [`Model::torques`] with the rider's command already known.
+    fn torques_with(&self, ctx: &Ctx, y: &State, rider: Option<&RiderOut>) -> (f64, f64, f64) {
         match &self.sys.drive {
             Drive::Phases(p) => (p[ctx.phase].input_torque, p[ctx.phase].load_torque, 0.0),
             Drive::Scooter(s) => (
@@ -284,7 +312,7 @@ impl Model<'_> {
                 0.0,
             ),
             Drive::Cycle(c) => {
-                let u = self.rider(ctx, t, y).map_or(0.0, |r| r.command);
+                let u = rider.map_or(0.0, |r| r.command);
                 let road = c.scooter.load_torque(y[3] / self.sys.gearbox.second_ratio);
                 // Each pedal's torque is extended smoothly past u = 0; the Pedal guard cuts
                 // the step there.
@@ -325,8 +353,14 @@ impl Model<'_> {
     }
 
     pub fn dynamics(&self, ctx: &Ctx, t: f64, y: &State) -> Dynamics {
+        let r = self.rider(ctx, t, y);
+        self.dynamics_with(ctx, y, r.as_ref())
+    }
+
+    /// [`Model::dynamics`] with the rider's command already known.
+    fn dynamics_with(&self, ctx: &Ctx, y: &State, rider: Option<&RiderOut>) -> Dynamics {
         let g = &self.sys.gearbox;
-        let (t_in, t_out, t_brake) = self.torques(ctx, t, y);
+        let (t_in, t_out, t_brake) = self.torques_with(ctx, y, rider);
         let (_, tau_req) = g.second_gear(t_in, t_out);
         let mut d = Dynamics {
             t_in,
@@ -363,10 +397,11 @@ impl Model<'_> {
     }
 
     pub fn rhs(&self, ctx: &Ctx, t: f64, y: &State) -> State {
-        let d = self.dynamics(ctx, t, y);
+        let rider = self.rider(ctx, t, y);
+        let d = self.dynamics_with(ctx, y, rider.as_ref());
         let n2 = self.sys.gearbox.second_ratio;
         let out_torque = (d.t_out - d.t_brake) / n2;
-        let (integral_rate, error) = match self.rider(ctx, t, y) {
+        let (integral_rate, error) = match rider {
             Some(r) if !ctx.rider.hold && ctx.rider.saturated == 0 => (r.error, r.error),
             Some(r) => (0.0, r.error),
             None => (0.0, 0.0),
@@ -407,6 +442,23 @@ impl Model<'_> {
 
     /// A guard is positive while its context holds; its crossing to ≤ 0 is the transition.
     pub fn guard(&self, ctx: &Ctx, guard: Guard, t: f64, y: &State) -> f64 {
+        self.guard_memo(ctx, guard, t, y, &mut Memo::default())
+    }
+
+    /// Every guard's value at one state, the shared quantities computed once (inactive guards
+    /// are left at +∞).
+    pub fn guards(&self, ctx: &Ctx, t: f64, y: &State, out: &mut [f64; ALL_GUARDS.len()]) {
+        let mut memo = Memo::default();
+        for (v, guard) in out.iter_mut().zip(ALL_GUARDS) {
+            *v = if self.guard_active(ctx, guard) {
+                self.guard_memo(ctx, guard, t, y, &mut memo)
+            } else {
+                f64::INFINITY
+            };
+        }
+    }
+
+    fn guard_memo(&self, ctx: &Ctx, guard: Guard, t: f64, y: &State, memo: &mut Memo) -> f64 {
         let clutch = &self.sys.clutch;
         let w_s = self.carrier_speed(y);
         match guard {
@@ -433,14 +485,14 @@ impl Model<'_> {
                     _ => f64::INFINITY,
                 }
             }
-            Guard::Upshift => self.dynamics(ctx, t, y).lambda,
+            Guard::Upshift => memo.dynamics(self, ctx, t, y).lambda,
             Guard::LockUp => match ctx.mode {
                 Mode::Shift(s) => s * (y[1] - y[3]),
                 _ => f64::INFINITY,
             },
             Guard::Downshift => self.sys.gearbox.overrun(y[1], y[3]),
             Guard::BreakAway => {
-                let d = self.dynamics(ctx, t, y);
+                let d = memo.dynamics(self, ctx, t, y);
                 self.static_capacity(ctx, y, sign(d.tau_req)) - d.tau_req.abs()
             }
             Guard::Stop => match ctx.mode {
@@ -450,7 +502,7 @@ impl Model<'_> {
             },
             // Held while the net torque on shaft 1, T_in − τ_c, would turn it backwards.
             Guard::Unhold => {
-                let d = self.dynamics(ctx, t, y);
+                let d = memo.dynamics(self, ctx, t, y);
                 d.tau_c - d.t_in
             }
             // At rest while the first-gear acceleration would be backwards.
@@ -467,7 +519,7 @@ impl Model<'_> {
             | Guard::Unsaturate
             | Guard::Feedforward
             | Guard::Miss => {
-                let Some(r) = self.rider(ctx, t, y) else {
+                let Some(r) = memo.rider(self, ctx, t, y) else {
                     return f64::INFINITY;
                 };
                 let u = r.unsaturated;
@@ -616,9 +668,7 @@ impl Model<'_> {
                     if let Some(c) = self.cycle() {
                         // The rider's integral starts afresh at every stop.
                         out.y[7] = 0.0;
-                        out.ctx
-                            .rider
-                            .set_hold(c.stopped(before.phase, before.rider.preview_segment));
+                        out.ctx.rider.set_hold(c.stopped(t));
                         out.event = Some((
                             EventKind::VehicleStop,
                             format!(
@@ -666,9 +716,8 @@ impl Model<'_> {
         match self.cycle() {
             Some(c) => {
                 ctx.phase = c.trace.segment(t);
-                ctx.rider.preview_segment = c.trace.segment(t + c.rider.preview);
-                ctx.rider
-                    .set_hold(c.stopped(ctx.phase, ctx.rider.preview_segment));
+                ctx.rider.preview_segment = c.trace.acceleration_piece(t + c.rider.preview);
+                ctx.rider.set_hold(c.stopped(t));
             }
             None => ctx.phase += 1,
         }

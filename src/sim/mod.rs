@@ -388,7 +388,7 @@ pub struct CycleSummary {
     pub trace_distance: f64,
     /// RMS of v − v_trace over the run, m/s.
     pub speed_error_rms: f64,
-    /// Largest |v − v_trace|, m/s (sampled five times a step and at every event).
+    /// Largest |v − v_trace|, m/s (sampled at every step's end and every event).
     pub speed_error_max: f64,
     /// Time spent more than the tolerance off the trace, s.
     pub time_missed: f64,
@@ -663,7 +663,7 @@ impl Run<'_> {
     }
 
     /// The times at which the right-hand side changes form: torque phases, or a cycle's trace
-    /// points and the same points `preview` earlier (where the feedforward's slope changes).
+    /// points and its acceleration's knots `preview` earlier.
     fn breakpoints(&self) -> Vec<f64> {
         let duration = self.opts.duration;
         let mut b: Vec<f64> = match &self.model.sys.drive {
@@ -673,7 +673,13 @@ impl Run<'_> {
                 .trace
                 .times()
                 .iter()
-                .flat_map(|&t| [t, t - c.rider.preview])
+                .copied()
+                .chain(
+                    c.trace
+                        .acceleration_knots()
+                        .iter()
+                        .map(|&t| t - c.rider.preview),
+                )
                 .filter(|&t| t > 0.0)
                 .collect(),
         };
@@ -689,6 +695,9 @@ impl Run<'_> {
         let breakpoints = self.breakpoints();
         let cycle = self.model.cycle().is_some();
         let mut next_break = 0;
+        // The guards at the current state, kept from the last step's end while nothing changed.
+        let mut g0 = [0.0; ALL_GUARDS.len()];
+        let mut guards_valid = false;
         let mut stepper = Dopri5::new(tol, 1e-4);
         stepper.controlled = self.model.controlled_states();
         let result = (|| -> Result<StopReason, Interrupt> {
@@ -704,6 +713,7 @@ impl Run<'_> {
                 if self.t >= t_end {
                     if next_break < breakpoints.len() {
                         next_break += 1;
+                        guards_valid = false;
                         self.model.at_breakpoint(&mut self.ctx, self.t);
                         stop = self.settle(sink, None)?;
                         f0 = self.derivative()?;
@@ -751,7 +761,11 @@ impl Run<'_> {
                     .into());
                 }
 
-                let crossing = self.first_crossing(&ctx, &step);
+                if !guards_valid {
+                    self.model.guards(&ctx, self.t, &self.y, &mut g0);
+                }
+                let crossing = self.first_crossing(&ctx, &step, &mut g0);
+                guards_valid = crossing.is_none();
                 let mut taken = step;
                 if let Some((t_root, _)) = crossing {
                     taken.truncate(t_root);
@@ -793,33 +807,32 @@ impl Run<'_> {
         Ok(stop)
     }
 
-    /// Bookkeeping over an accepted stretch: slip time, and the largest trace error sampled
-    /// at five points of it.
+    /// Bookkeeping over an accepted stretch: slip time, and the largest trace error (sampled
+    /// at every step's end and every event).
     fn account(&mut self, ctx: &Ctx, step: &Step) {
         let dt = step.t1() - step.t0;
         if ctx.on_drum && matches!(ctx.mode, Mode::First | Mode::Shift(_) | Mode::Held) {
             self.slip_time += dt;
         }
-        if self.model.cycle().is_some() {
-            for k in 0..=4 {
-                let t = step.t0 + dt * f64::from(k) / 4.0;
-                if let Some(r) = self.model.rider(ctx, t, &step.at(t)) {
-                    self.max_error = self.max_error.max(r.error.abs());
-                }
-            }
+        if let Some(r) = self.model.rider(ctx, step.t1(), &step.y1) {
+            self.max_error = self.max_error.max(r.error.abs());
         }
     }
 
-    /// The earliest located crossing of an armed guard within `step`, if any.
-    fn first_crossing(&self, ctx: &Ctx, step: &Step) -> Option<(f64, Guard)> {
+    /// The earliest located crossing of an armed guard within `step`, if any. `g0` holds the
+    /// guards at the step's start and is left holding them at its end.
+    fn first_crossing(
+        &self,
+        ctx: &Ctx,
+        step: &Step,
+        g0: &mut [f64; ALL_GUARDS.len()],
+    ) -> Option<(f64, Guard)> {
         let m = &self.model;
         let mut first: Option<(f64, Guard)> = None;
-        for guard in ALL_GUARDS {
-            if !m.guard_active(ctx, guard) {
-                continue;
-            }
-            let g0 = m.guard(ctx, guard, step.t0, &self.y);
-            let g1 = m.guard(ctx, guard, step.t1(), &step.y1);
+        let mut g1s = [0.0; ALL_GUARDS.len()];
+        m.guards(ctx, step.t1(), &step.y1, &mut g1s);
+        for (k, guard) in ALL_GUARDS.into_iter().enumerate() {
+            let (g0, g1) = (g0[k], g1s[k]);
             if g0 > 0.0 && g1 <= 0.0 {
                 let s = locate_root(
                     |s| {
@@ -836,6 +849,7 @@ impl Run<'_> {
                 }
             }
         }
+        *g0 = g1s;
         first
     }
 

@@ -563,10 +563,14 @@ fn at_a_stop_the_vehicle_is_held_without_creep_or_chattering() {
     let (s, _dir) = cycle_scene(GENTLE, "");
     let mut sink = VecSink::default();
     let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
-    // Stopped from the start until the rider lets go of the brake (0.5 s preview before the
-    // trace rises at 5 s) and again from the stop on: speeds exactly zero, the brake held,
-    // and no event between the stop and the end of the run.
-    for f in sink.frames.iter().filter(|f| f.t < 4.5) {
+    // Stopped from the start until the rider lets go of the brake (a preview before the trace
+    // rises at 5 s) and again from the stop on: speeds exactly zero, the brake held, and no
+    // event between the stop and the end of the run.
+    let preview = match &s.system.drive {
+        Drive::Cycle(c) => c.rider.preview,
+        _ => panic!("a cycle"),
+    };
+    for f in sink.frames.iter().filter(|f| f.t < 5.0 - preview) {
         assert_eq!((f.input.speed, f.driven.speed), (0.0, 0.0), "t {}", f.t);
         assert_eq!(f.rider.expect("rider").brake, 1.0, "t {}", f.t);
     }
