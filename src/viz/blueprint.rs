@@ -34,7 +34,29 @@ pub fn run_blueprint(
             .into(),
     ])
     .with_row_shares([2.2, 1.0]);
+    let speeds = || {
+        TimeSeriesView::new("Speeds (rpm)")
+            .with_origin(p::PLOT_SPEED)
+            .into()
+    };
+    let slip_and_heat = || {
+        Horizontal::new([
+            TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
+                .with_origin(p::PLOT_SLIP)
+                .into(),
+            TimeSeriesView::new("Clutch heat power (kW)")
+                .with_origin(p::PLOT_HEAT)
+                .into(),
+        ])
+        .into()
+    };
+    let states = || {
+        StateTimelineView::new("States")
+            .with_origin(p::STATES)
+            .into()
+    };
     let middle = if cycle {
+        // A drive cycle leads with what the rider does against the trace.
         Vertical::new([
             TimeSeriesView::new("Vehicle and trace (km/h)")
                 .with_origin(p::PLOT_VEHICLE)
@@ -48,43 +70,19 @@ pub fn run_blueprint(
                     .into(),
             ])
             .into(),
-            TimeSeriesView::new("Speeds (rpm)")
-                .with_origin(p::PLOT_SPEED)
-                .into(),
-            Horizontal::new([
-                TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
-                    .with_origin(p::PLOT_SLIP)
-                    .into(),
-                TimeSeriesView::new("Clutch heat power (kW)")
-                    .with_origin(p::PLOT_HEAT)
-                    .into(),
-            ])
-            .into(),
-            StateTimelineView::new("States")
-                .with_origin(p::STATES)
-                .into(),
+            speeds(),
+            slip_and_heat(),
+            states(),
         ])
         .with_row_shares([1.3, 0.9, 1.1, 0.9, 0.9])
     } else {
         Vertical::new([
-            TimeSeriesView::new("Speeds (rpm)")
-                .with_origin(p::PLOT_SPEED)
-                .into(),
+            speeds(),
             TimeSeriesView::new("Torques on shaft 2 and input (N·m)")
                 .with_origin(p::PLOT_TORQUE)
                 .into(),
-            Horizontal::new([
-                TimeSeriesView::new("Slip ω1 − ω2 (rpm)")
-                    .with_origin(p::PLOT_SLIP)
-                    .into(),
-                TimeSeriesView::new("Clutch heat power (kW)")
-                    .with_origin(p::PLOT_HEAT)
-                    .into(),
-            ])
-            .into(),
-            StateTimelineView::new("States")
-                .with_origin(p::STATES)
-                .into(),
+            slip_and_heat(),
+            states(),
         ])
         .with_row_shares([1.3, 1.3, 1.0, 0.8])
     };
