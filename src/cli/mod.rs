@@ -15,7 +15,6 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use crate::scene::{Scenario, SceneError};
-use out::outln;
 
 /// Exit code for bad input: a scene, a flag or a data file that cannot be used.
 pub const EXIT_INPUT: u8 = 2;
@@ -373,16 +372,24 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 fn check(scenes: &[PathBuf], set: &SetArgs, quiet: bool) -> anyhow::Result<()> {
     let mut failed = Vec::new();
+    // Every scene is checked even if standard output goes away: its verdict is the exit code.
+    let mut stdout_open = true;
     for path in scenes {
         match set.load(path) {
             Ok(s) => {
                 for w in &s.warnings {
                     eprintln!("warning: {w}");
                 }
-                if !quiet {
-                    outln!("ok: {} ({})", path.display(), s.title());
+                if !quiet && stdout_open {
+                    let mut text = format!("ok: {} ({})", path.display(), s.title());
                     if !s.defaults.is_empty() {
-                        outln!("  from defaults: {}", s.defaults.join("; "));
+                        text += &format!("\n  from defaults: {}", s.defaults.join("; "));
+                    }
+                    if let Err(e) = out::line(format_args!("{text}")) {
+                        if !out::is_broken_pipe(&e) {
+                            return Err(e);
+                        }
+                        stdout_open = false;
                     }
                 }
             }

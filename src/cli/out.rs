@@ -19,13 +19,10 @@ pub fn line(args: std::fmt::Arguments) -> anyhow::Result<()> {
     }
 }
 
-/// Whether an error is (or was caused by) a closed standard output.
+/// Whether an error is a closed standard output (and nothing else: a broken socket or FIFO
+/// elsewhere is a real failure).
 pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
-    err.chain().any(|c| {
-        c.is::<BrokenPipe>()
-            || c.downcast_ref::<std::io::Error>()
-                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
-    })
+    err.chain().any(|c| c.is::<BrokenPipe>())
 }
 
 /// `println!` for results: writes through [`line`] and returns early with its error.

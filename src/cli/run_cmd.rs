@@ -243,6 +243,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         None => sim::simulate(&scenario.system, &scenario.sim, &mut NullSink)?,
         Some(recording) => record(&scenario, recording)?,
     };
+    if let Some(path) = &args.summary_json {
+        let text = summary_json(&scenario, &summary).context("encoding the summary")?;
+        if path.as_os_str() == "-" {
+            outln!("{text}");
+        } else {
+            crate::atomic::write(path, format!("{text}\n").as_bytes())?;
+        }
+    }
     if !args.quiet {
         // The summary is the result: standard output, unless that carries the recording or
         // the JSON.
@@ -256,14 +264,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             eprintln!("{text}");
         } else {
             outln!("{text}");
-        }
-    }
-    if let Some(path) = &args.summary_json {
-        let text = summary_json(&scenario, &summary).context("encoding the summary")?;
-        if path.as_os_str() == "-" {
-            outln!("{text}");
-        } else {
-            crate::atomic::write(path, format!("{text}\n").as_bytes())?;
         }
     }
     Ok(())

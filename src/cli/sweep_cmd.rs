@@ -128,7 +128,11 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
             atomic::write(&meta_path, serde_json::to_string_pretty(&meta)?.as_bytes())?;
             wrote.push(meta_path.display().to_string());
         }
-        None => atomic::write(&args.out, csv.as_bytes())?,
+        None => {
+            // A sidecar left from an earlier sharded run would describe another CSV.
+            atomic::discard(&sweep::meta_path(&args.out));
+            atomic::write(&args.out, csv.as_bytes())?;
+        }
     }
     if let Some(rrd) = &args.save {
         crate::viz::sweep_rec::save(rrd, &scene.title(), &rows)?;
@@ -264,7 +268,8 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
         Ok(r) => r,
         Err(DesignError::Unreachable(reason)) => {
             // An answer, not bad input: said on standard output, with its own exit code.
-            if args.json {
+            // The answer is exit code 3 whether or not standard output is still there.
+            let said = if args.json {
                 let v = serde_json::json!({
                     "found": false,
                     "config": config.name(),
@@ -276,9 +281,14 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
                     "range": range,
                     "reason": reason,
                 });
-                outln!("{v}");
+                super::out::line(format_args!("{v}"))
             } else {
-                outln!("configuration {config}: {reason}");
+                super::out::line(format_args!("configuration {config}: {reason}"))
+            };
+            if let Err(e) = said
+                && !super::out::is_broken_pipe(&e)
+            {
+                return Err(e);
             }
             return Err(super::NoDesign.into());
         }

@@ -15,10 +15,16 @@
 //! ```
 //!
 //! The integral stops while u saturates (anti-windup by conditional integration) and is reset
-//! when the vehicle stops. While the trace stands still now and at t + t_preview, the rider
-//! brakes fully to rest and holds the brake (no creep at a stop). M_eq is the model's own inertia referred to the wheel in
-//! the current gear, so the feedforward asks for what the model needs, and n_eff the current
-//! ratio (n1 in first gear, n2 in second, ω1/ω_out while shifting).
+//! when the vehicle stops. While the trace stands still, the rider brakes fully to rest and
+//! holds the brake (no creep at a stop); it lets go when the trace moves.
+//!
+//! M_eq = (I1·n_eff² + I2·n2²)/r_r² is the model's own inertia referred to the wheel, so the
+//! feedforward asks for what the model needs, and n_eff = ω1/ω_out the current ratio (n1 in
+//! first gear, n2 in second, between while shifting, n1 at rest). Both are continuous across
+//! gear changes, and a_trace is continuous at the trace's breakpoints, so the command never
+//! jumps. That keeps the one-way clutch's release and re-engagement consistent: a command that
+//! jumped at a breakpoint released the one-way clutch and let its overrun run negative unseen,
+//! and the input shaft's energy was lost at the next stop.
 
 use super::load::Scooter;
 
@@ -151,7 +157,16 @@ impl SpeedTrace {
 
     /// The speed at t on segment `seg`, extended linearly beyond it, m/s. Holding the segment
     /// fixed between breakpoints keeps the right-hand side smooth.
+    /// Before the trace's first point and after its last the trace holds its end speeds (those
+    /// ends are breakpoints, so holding is smooth within a stretch).
     pub fn speed_on(&self, seg: usize, t: f64) -> f64 {
+        let (first, last) = self.span();
+        if t <= first {
+            return self.speeds[0];
+        }
+        if t >= last {
+            return self.speeds[self.speeds.len() - 1];
+        }
         let (t0, t1) = (self.times[seg], self.times[seg + 1]);
         let (v0, v1) = (self.speeds[seg], self.speeds[seg + 1]);
         v0 + (v1 - v0) * (t - t0) / (t1 - t0)
@@ -256,11 +271,22 @@ pub struct Cycle {
 pub const KP_DEFAULT_PER_KM_H: f64 = 0.3;
 
 impl Cycle {
-    /// Whether the trace says "stand still" at t and at t + t_preview: then the rider brakes
-    /// fully to rest and holds the brake.
+    /// Whether the trace stands still on its segment at t (outside its span: at its end
+    /// speeds): then the rider brakes fully to rest and holds the brake, until the trace moves.
     pub fn stopped(&self, t: f64) -> bool {
         let tr = &self.trace;
-        tr.at_rest_on(tr.segment(t)) && tr.at_rest_on(tr.segment(t + self.rider.preview))
+        let (first, last) = tr.span();
+        let end_speed = if t < first {
+            Some(tr.speed(first))
+        } else if t >= last {
+            Some(tr.speed(last))
+        } else {
+            None
+        };
+        match end_speed {
+            Some(v) => v == 0.0,
+            None => tr.at_rest_on(tr.segment(t)),
+        }
     }
 }
 

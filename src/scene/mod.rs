@@ -134,6 +134,7 @@ impl Scenario {
             line,
             message,
         };
+        let mut deferred: Option<SceneError> = None;
         let mut table: toml::Table = toml::from_str(source).map_err(|e| {
             let line = e.span().map(|s| line_of(source, s.start));
             err(None, line, format!("invalid TOML: {}", e.message()))
@@ -144,8 +145,18 @@ impl Scenario {
             .collect();
         let from_file = toml::from_str::<RawScene>(source);
         if let Err(e) = &from_file {
-            let line = e.span().map(|s| line_of(source, s.start));
-            let key = line.and_then(|l| key_at_line(source, l));
+            let mut line = e.span().map(|s| line_of(source, s.start));
+            let mut key = line.and_then(|l| key_at_line(source, l));
+            // Inside an internally tagged table ([load]) serde can only point at the header:
+            // an unknown key there is found on its own line.
+            if let (Some(field), Some(l), Some(table)) =
+                (unknown_key(e.message()), line, key.clone())
+                && is_header(source, l)
+                && field != table
+            {
+                key = Some(format!("{table}.{field}"));
+                line = find_key_line(source, Some(&table), &field).or(line);
+            }
             // An override of this key may be what fixes it: then the second pass decides.
             let overridden = key.as_deref().is_some_and(|k| {
                 set_keys.iter().any(|s| {
@@ -153,12 +164,15 @@ impl Scenario {
                 })
             });
             if !overridden {
-                let mut message = humanize(e.message(), line.map(|l| is_header(source, l)));
+                let on_header = line.is_some_and(|l| is_header(source, l))
+                    && key.as_deref().is_some_and(|k| !k.contains('.'));
+                let mut message = humanize(e.message(), Some(on_header));
                 if let Some(allowed) = key.as_deref().and_then(allowed_for) {
                     message += &format!(": allowed {allowed}");
                 }
                 return Err(err(key, line, message));
             }
+            deferred = Some(err(key, line, humanize(e.message(), None)));
         }
         let raw = if overrides.is_empty() {
             from_file.map_err(|e| err(None, None, humanize(e.message(), None)))?
@@ -172,12 +186,20 @@ impl Scenario {
             toml::Value::Table(table.clone())
                 .try_into::<RawScene>()
                 .map_err(|e| {
-                    let key = set_keys.last().map(|k| k.to_string());
-                    err(
-                        key,
-                        None,
-                        format!("{} (set with --set)", humanize(e.message(), None)),
-                    )
+                    // The file's own error, if the overrides did not fix it; else the overrides'.
+                    match deferred.take() {
+                        Some(file_error) if file_error.message == humanize(e.message(), None) => {
+                            file_error
+                        }
+                        _ => {
+                            let key = set_keys.last().map(|k| k.to_string());
+                            err(
+                                key,
+                                None,
+                                format!("{} (set with --set)", humanize(e.message(), None)),
+                            )
+                        }
+                    }
                 })?
         };
         let ck = Checker {
@@ -298,14 +320,20 @@ fn line_of(source: &str, offset: usize) -> usize {
 /// The line of `key = ...`, inside `[table]` if given (a heuristic: scene files are flat).
 fn find_key_line(source: &str, table: Option<&str>, key: &str) -> Option<usize> {
     let mut current = String::new();
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
     for (i, line) in source.lines().enumerate() {
         let l = line.trim();
         if let Some(h) = l.strip_prefix('[') {
-            current = h
-                .trim_start_matches('[')
-                .trim_end_matches(']')
-                .trim()
-                .to_string();
+            let array = h.starts_with('[');
+            let name = header_name(h);
+            current = if array {
+                // `[[load.phases]]` entries are `load.phases.0`, `load.phases.1`, ...
+                let k = counts.entry(name.clone()).or_insert(0);
+                *k += 1;
+                format!("{name}.{}", *k - 1)
+            } else {
+                name
+            };
             continue;
         }
         let Some((k, _)) = l.split_once('=') else {
@@ -336,8 +364,7 @@ fn find_table_line(source: &str, table: &str) -> Option<usize> {
         let Some(h) = l.strip_prefix('[') else {
             continue;
         };
-        let h = h.trim_start_matches('[').trim_end_matches(']').trim();
-        if h == name {
+        if header_name(h) == name {
             if index.is_none_or(|k| k == seen) {
                 return Some(i + 1);
             }
@@ -345,6 +372,17 @@ fn find_table_line(source: &str, table: &str) -> Option<usize> {
         }
     }
     None
+}
+
+/// The table name of a header line after its first `[`: `[clutch]  # note` is `clutch`.
+fn header_name(after_bracket: &str) -> String {
+    after_bracket
+        .trim_start_matches('[')
+        .split(']')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_string()
 }
 
 /// Whether line `n` (1-based) is a table header.

@@ -271,7 +271,10 @@ impl Model<'_> {
         let ff_force = s.load_torque(w_out) / r_r + inertia / (r_r * r_r) * slope;
         let ff_torque = ff_force * r_r;
         let ff = if ctx.rider.ff_drive {
-            ff_torque / (ratio * s.motor.torque_on_segment(ctx.motor_segment, y[1]))
+            // A motor map that reaches zero torque cannot deliver the feedforward: the command
+            // saturates instead of dividing by zero.
+            let motor = s.motor.torque_on_segment(ctx.motor_segment, y[1]).max(1e-9);
+            ff_torque / (ratio * motor)
         } else {
             ff_torque / c.rider.brake_max_torque
         };
@@ -715,9 +718,13 @@ impl Model<'_> {
     pub fn at_breakpoint(&self, ctx: &mut Ctx, t: f64) {
         match self.cycle() {
             Some(c) => {
-                ctx.phase = c.trace.segment(t);
-                ctx.rider.preview_segment = c.trace.acceleration_piece(t + c.rider.preview);
-                ctx.rider.set_hold(c.stopped(t));
+                // Look up just past the breakpoint, so that rounding (a knot minus the preview
+                // plus the preview landing an ulp short of the knot) never picks the piece that
+                // ends here.
+                let at = t + 1e-9 * t.abs().max(1.0);
+                ctx.phase = c.trace.segment(at);
+                ctx.rider.preview_segment = c.trace.acceleration_piece(at + c.rider.preview);
+                ctx.rider.set_hold(c.stopped(at));
             }
             None => ctx.phase += 1,
         }

@@ -685,7 +685,9 @@ impl Run<'_> {
         };
         b.retain(|&t| t < duration);
         b.sort_by(f64::total_cmp);
-        b.dedup();
+        // Points that differ only by rounding (a knot minus the preview landing an ulp from a
+        // trace time) are one breakpoint: a step between them would be too small to take.
+        b.dedup_by(|later, kept| *later - *kept <= 1e-9 * kept.abs().max(1.0));
         b
     }
 

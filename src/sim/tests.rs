@@ -644,3 +644,19 @@ fn the_shipped_traces_integrate_to_their_published_distances() {
         .count();
     assert_eq!(stops, 8, "the rider stops at every stop of WMTC part 1");
 }
+
+/// Regression: a 10 Hz trace with a 0.05 s preview put a knot minus the preview an ulp away
+/// from a trace time; the step between the two was too small to take and the run failed.
+#[test]
+fn breakpoints_an_ulp_apart_are_one() {
+    let mut csv = String::from("time_s,speed_km_h\n");
+    for k in 0..=600 {
+        let t = f64::from(k) / 10.0;
+        let v = if t < 5.0 { 0.0 } else { (t - 5.0).min(20.0) };
+        csv += &format!("{t},{v}\n");
+    }
+    let (s, _dir) = cycle_scene(&csv, "driver_preview_s = 0.05\n");
+    let r = run(&s);
+    assert_eq!(r.end_time, 60.0);
+    assert!(r.cycle.expect("cycle").speed_error_rms * 3.6 < 1.0);
+}
