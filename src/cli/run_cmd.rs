@@ -350,7 +350,8 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
         let rec = logger.finish(&summary)?;
         let heatmap = crate::viz::heatmap::log_engagement_map(&rec, scenario)?;
         let selection = crate::viz::default_selection(&summary);
-        crate::viz::output::send_layout(
+        // Every plot opens on the whole run (not Rerun's window around the cursor at 0).
+        crate::viz::output::send_layout_with_time_range(
             &rec,
             crate::viz::blueprint::run_blueprint(
                 selection,
@@ -359,6 +360,7 @@ fn record(scenario: &Scenario, recording: Recording) -> anyhow::Result<RunSummar
                 scenario.record.carrier_frame,
                 summary.cycle.is_some(),
             ),
+            (0.0, summary.end_time),
         )?;
         Ok(summary)
     })();

@@ -165,3 +165,90 @@ pub fn send_layout(
         )
         .context("sending the blueprint")
 }
+
+/// Sends `blueprint` as the recording's layout with every time-series view's time axis opening
+/// on `[start, end]` s instead of Rerun's window around the time cursor.
+///
+/// Rerun 0.36's Rust blueprint builder cannot set a view's `TimeAxis` property
+/// (`View::add_property` is crate-private), so the blueprint's messages are captured in memory,
+/// the property is logged for each time-series view into the same blueprint store, and the
+/// whole set is sent with [`RecordingStream::send_blueprint`].
+pub fn send_layout_with_time_range(
+    rec: &RecordingStream,
+    blueprint: rerun::blueprint::Blueprint,
+    (start, end): (f64, f64),
+) -> anyhow::Result<()> {
+    use rerun::blueprint::components::ViewClass;
+    use rerun::datatypes::{TimeInt, TimeRange, TimeRangeBoundary};
+    use rerun::external::re_sdk_types::blueprint::archetypes::{TimeAxis, ViewBlueprint};
+    use rerun::log::{Chunk, LogMsg};
+
+    let (capture, storage) = rerun::RecordingStreamBuilder::new("clutchsim").memory()?;
+    blueprint.send(
+        &capture,
+        rerun::blueprint::BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    capture
+        .flush_blocking()
+        .context("capturing the blueprint")?;
+    let class = ViewBlueprint::descriptor_class_identifier().component;
+    let mut messages = Vec::new();
+    let mut activation = None;
+    let mut blueprint_id = None;
+    let mut series_views = Vec::new();
+    for msg in storage.take() {
+        if !msg.store_id().is_blueprint() {
+            continue;
+        }
+        match &msg {
+            LogMsg::BlueprintActivationCommand(cmd) => {
+                activation = Some(cmd.clone());
+                continue;
+            }
+            LogMsg::SetStoreInfo(info) => blueprint_id = Some(info.info.store_id.clone()),
+            LogMsg::ArrowMsg(_, arrow) => {
+                let chunk = Chunk::from_arrow_msg(arrow).context("reading the blueprint")?;
+                let is_series = chunk
+                    .iter_component::<ViewClass>(class)
+                    .any(|item| item.iter().any(|c| c.0.as_str() == "TimeSeries"));
+                if is_series {
+                    series_views.push(chunk.entity_path().to_string());
+                }
+            }
+        }
+        messages.push(msg);
+    }
+    let (Some(id), Some(activation)) = (blueprint_id, activation) else {
+        anyhow::bail!("the blueprint was not captured");
+    };
+    let (props, prop_storage) = rerun::RecordingStreamBuilder::new(id.application_id().clone())
+        .recording_id(id.recording_id().clone())
+        .blueprint()
+        .memory()?;
+    props.set_time_sequence("blueprint", 0);
+    let ns = |s: f64| TimeInt((s * 1e9).round() as i64);
+    let range = TimeRange {
+        start: TimeRangeBoundary::Absolute(ns(start)),
+        end: TimeRangeBoundary::Absolute(ns(end)),
+    };
+    for view in &series_views {
+        props.log(
+            format!("{view}/TimeAxis").as_str(),
+            &TimeAxis::new().with_view_range(range),
+        )?;
+    }
+    props
+        .flush_blocking()
+        .context("logging the plots' time range")?;
+    messages.extend(
+        prop_storage
+            .take()
+            .into_iter()
+            .filter(|m| matches!(m, LogMsg::ArrowMsg(..))),
+    );
+    rec.send_blueprint(messages, activation);
+    Ok(())
+}

@@ -33,6 +33,44 @@ pub fn read_back(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>, boo
     (rows, timelines, blueprint)
 }
 
+/// The blueprint's entity paths of an .rrd file (views, containers and their properties).
+pub fn blueprint_paths(path: &Path) -> Vec<String> {
+    let reader = std::io::BufReader::new(std::fs::File::open(path).expect("recording exists"));
+    let mut paths = Vec::new();
+    for msg in DecoderApp::decode_lazy(reader) {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.expect("decodes")
+            && !store.is_recording()
+        {
+            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk");
+            paths.push(chunk.entity_path().to_string());
+        }
+    }
+    paths
+}
+
+#[test]
+fn the_plots_open_on_the_whole_run() {
+    // Regression: every time plot opened on Rerun's ±30 s window around the cursor at 0, half
+    // of it empty and the engagement off-screen. Each time-series view now carries a TimeAxis
+    // property with the run's range.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_a.toml"),
+            "--save",
+            "a.rrd",
+            "-q",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let paths = blueprint_paths(&dir.path().join("a.rrd"));
+    let axes = paths.iter().filter(|p| p.ends_with("/TimeAxis")).count();
+    // Speeds, torques, slip, heat, shoe and accelerations.
+    assert!(axes >= 6, "{axes} time axes in {paths:?}");
+}
+
 #[test]
 fn paper_recording_has_the_documented_entities_timelines_and_rows() {
     let dir = tempfile::tempdir().expect("tempdir");
