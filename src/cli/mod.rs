@@ -156,6 +156,9 @@ pub struct PredictArgs {
     /// Print JSON instead of CSV.
     #[arg(long)]
     pub json: bool,
+    /// Refuse (exit 2) designs outside the ranges the model was trained on, instead of warning.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// `clutchsim heatmap`.

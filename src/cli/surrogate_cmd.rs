@@ -213,20 +213,69 @@ pub fn predict(args: &PredictArgs) -> anyhow::Result<()> {
             .into());
         }
     }
+    // Outside the ranges it was trained on the network extrapolates: say so for each design.
+    let in_domain: Vec<Option<bool>> = designs
+        .iter()
+        .map(|d| model.metadata.in_domain(*d))
+        .collect();
+    let outside: Vec<&[f64; 3]> = designs
+        .iter()
+        .zip(&in_domain)
+        .filter(|(_, ok)| **ok == Some(false))
+        .map(|(d, _)| d)
+        .collect();
+    if let Some(r) = model.metadata.feature_ranges {
+        let ranges = format!(
+            "F_pre {} to {} N, m {} to {} kg, geo_scale {} to {}",
+            fmt_num(r[0][0]),
+            fmt_num(r[0][1]),
+            fmt_num(r[1][0]),
+            fmt_num(r[1][1]),
+            fmt_num(r[2][0]),
+            fmt_num(r[2][1])
+        );
+        for d in &outside {
+            eprintln!(
+                "warning: F_pre = {} N, m = {} kg, geo_scale {} is outside what the model was trained on ({ranges}): its probability is an extrapolation",
+                fmt_num(d[0]),
+                fmt_num(d[1]),
+                fmt_num(d[2])
+            );
+        }
+        if args.strict && !outside.is_empty() {
+            return Err(UsageError(format!(
+                "{} outside the model's training ranges ({ranges}); drop --strict to predict anyway",
+                if outside.len() == 1 {
+                    "1 design is".to_string()
+                } else {
+                    format!("{} designs are", outside.len())
+                }
+            ))
+            .into());
+        }
+    } else if args.strict {
+        return Err(UsageError(format!(
+            "{} records no training ranges (trained before they were recorded): --strict cannot check the designs",
+            args.model.display()
+        ))
+        .into());
+    }
     let p = model.predict_many(&designs);
     if args.json {
         let v: Vec<serde_json::Value> = designs
             .iter()
             .zip(&p)
-            .map(|(d, p)| {
-                serde_json::json!({"spring_preload_n": d[0], "shoe_mass_kg": d[1], "geo_scale": d[2], "probability": p, "engaged": *p >= 0.5})
+            .zip(&in_domain)
+            .map(|((d, p), ok)| {
+                serde_json::json!({"spring_preload_n": d[0], "shoe_mass_kg": d[1], "geo_scale": d[2], "probability": p, "engaged": *p >= 0.5, "in_domain": ok})
             })
             .collect();
         outln!("{}", serde_json::Value::Array(v));
     } else {
-        outln!("spring_preload_n,shoe_mass_kg,geo_scale,probability,engaged");
-        for (d, p) in designs.iter().zip(&p) {
-            outln!("{},{},{},{p:.6},{}", d[0], d[1], d[2], *p >= 0.5);
+        outln!("spring_preload_n,shoe_mass_kg,geo_scale,probability,engaged,in_domain");
+        for ((d, p), ok) in designs.iter().zip(&p).zip(&in_domain) {
+            let ok = ok.map_or(String::new(), |b| b.to_string());
+            outln!("{},{},{},{p:.6},{},{ok}", d[0], d[1], d[2], *p >= 0.5);
         }
     }
     Ok(())
@@ -304,10 +353,31 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
+    // The map spans what the model was trained on, never more.
+    let (preload_range, mass_range) = match model.metadata.feature_ranges {
+        Some(r) => {
+            if !(r[2][0] - 1e-9..=r[2][1] + 1e-9).contains(&args.geo_scale) {
+                eprintln!(
+                    "warning: geo_scale {} is outside what the model was trained on ({} to {}): the map is an extrapolation",
+                    fmt_num(args.geo_scale),
+                    fmt_num(r[2][0]),
+                    fmt_num(r[2][1])
+                );
+            }
+            ((r[0][0], r[0][1]), (r[1][0], r[1][1]))
+        }
+        None => {
+            eprintln!(
+                "warning: {} records no training ranges: drawing the source's (22.5 to 675 N, 0.01 to 0.15 kg)",
+                args.model.display()
+            );
+            (study::PRELOAD_RANGE_N, study::MASS_RANGE_KG)
+        }
+    };
     let grid = ProbabilityGrid::predict(
         &model,
-        study::PRELOAD_RANGE_N,
-        study::MASS_RANGE_KG,
+        preload_range,
+        mass_range,
         args.geo_scale,
         args.resolution,
     );

@@ -53,6 +53,22 @@ pub struct ModelMetadata {
     pub test_metrics: Metrics,
     /// Program and version that trained the model.
     pub created_by: String,
+    /// The range of each feature over all the designs it saw (training and held out), in
+    /// [`FEATURE_NAMES`](super::FEATURE_NAMES) order: outside it the model extrapolates.
+    /// Absent in files written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feature_ranges: Option<[[f64; 2]; 3]>,
+}
+
+impl ModelMetadata {
+    /// Whether a design lies inside the ranges the model was trained on (`None` when the file
+    /// does not record them).
+    pub fn in_domain(&self, features: [f64; 3]) -> Option<bool> {
+        let ranges = self.feature_ranges?;
+        Some(features.iter().zip(ranges).all(|(x, [lo, hi])| {
+            *x >= lo - 1e-9 * lo.abs().max(1.0) && *x <= hi + 1e-9 * hi.abs().max(1.0)
+        }))
+    }
 }
 
 /// A trained engagement classifier: input scaler, network and metadata.

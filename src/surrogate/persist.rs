@@ -353,9 +353,17 @@ mod tests {
         ] {
             assert!(close(a, b), "{a} vs {b}");
         }
+        let (mr, lr) = (
+            m.feature_ranges.expect("recorded"),
+            l.feature_ranges.expect("read back"),
+        );
+        for (a, b) in mr.iter().flatten().zip(lr.iter().flatten()) {
+            assert!(close(*a, *b), "{a} vs {b}");
+        }
         let exact = ModelMetadata {
             learning_rate: m.learning_rate,
             test_metrics: m.test_metrics,
+            feature_ranges: m.feature_ranges,
             ..l.clone()
         };
         assert_eq!(&exact, m);

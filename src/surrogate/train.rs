@@ -196,6 +196,17 @@ fn check_samples(samples: &[Sample]) -> Result<(), SurrogateError> {
     Ok(())
 }
 
+/// The range of each feature over `samples`, `[min, max]` in feature order.
+fn feature_ranges(samples: &[Sample]) -> [[f64; 2]; 3] {
+    let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+    for s in samples {
+        for (k, x) in s.features().into_iter().enumerate() {
+            r[k] = [r[k][0].min(x), r[k][1].max(x)];
+        }
+    }
+    r
+}
+
 /// Trains the engagement classifier on `samples`.
 ///
 /// Splits the data with [`stratified_split`], fits the [`StandardScaler`]
@@ -288,6 +299,7 @@ pub fn train(
         test_size: split.test.len(),
         test_metrics,
         created_by: concat!("clutchsim ", env!("CARGO_PKG_VERSION")).to_owned(),
+        feature_ranges: Some(feature_ranges(samples)),
     };
     Ok(TrainOutcome {
         model: Model {

@@ -339,3 +339,56 @@ fn the_network_commands_refuse_data_of_another_configuration() {
     );
     assert!(!dir.path().join("h.rrd").exists());
 }
+
+#[test]
+fn predictions_outside_the_training_ranges_are_flagged() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let model = format!(
+        "{}/assets/model_config_a.safetensors",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let far = [
+        "predict",
+        "--model",
+        model.as_str(),
+        "--preload-n",
+        "1e9",
+        "--mass-kg",
+        "0.1",
+    ];
+    let o = clutchsim(dir.path(), &far);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (out, err) = text(&o);
+    assert!(
+        out.lines()
+            .next()
+            .is_some_and(|h| h.ends_with(",in_domain")),
+        "{out}"
+    );
+    assert!(out.trim_end().ends_with(",false"), "{out}");
+    assert!(
+        err.contains("outside what the model was trained on (F_pre 22.5 to 675 N"),
+        "{err}"
+    );
+    let mut strict = far.to_vec();
+    strict.push("--strict");
+    let o = clutchsim(dir.path(), &strict);
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(text(&o).0.is_empty(), "nothing predicted");
+    let near = [
+        "predict",
+        "--model",
+        model.as_str(),
+        "--preload-n",
+        "135",
+        "--mass-kg",
+        "0.1",
+        "--json",
+        "--strict",
+    ];
+    let o = clutchsim(dir.path(), &near);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert_eq!(v[0]["in_domain"], true);
+    assert!(text(&o).1.is_empty(), "no warning inside the ranges");
+}
