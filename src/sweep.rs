@@ -491,6 +491,75 @@ pub fn check_shards(
     Ok(missing)
 }
 
+/// Where designs stop locking up, at one shoe mass, along the preload axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Edge {
+    /// Designs below this preload (N) lock up within the operating range, those above do not.
+    At(f64),
+    /// Every preload in the range locks up.
+    AllLockUp,
+    /// No preload in the range locks up.
+    NoneLockUp,
+}
+
+impl Edge {
+    /// Whether a design with preload `f` at this mass locks up, by the edge.
+    pub fn locks_up(&self, f: f64) -> bool {
+        match *self {
+            Edge::At(edge) => f < edge,
+            Edge::AllLockUp => true,
+            Edge::NoneLockUp => false,
+        }
+    }
+}
+
+/// The simulated engagement boundary: for each mass, where designs stop locking up along the
+/// preload range, found by bisection on the simulator to `tol` N (lock-up needs a weaker
+/// spring as the shoes get lighter, so at one mass the locked designs are the low preloads).
+/// Masses run in parallel on the current rayon pool.
+pub fn engagement_edges(
+    scene: &Scenario,
+    config: Configuration,
+    scale: f64,
+    masses: &[f64],
+    range: (f64, f64),
+    tol: f64,
+) -> Result<Vec<Edge>, SweepError> {
+    let locks = |preload: f64, mass: f64| -> Result<bool, SweepError> {
+        let row = evaluate(
+            scene,
+            &DesignPoint {
+                config,
+                preload,
+                mass,
+                scale,
+            },
+        )?;
+        Ok(row.full_engagement.is_some())
+    };
+    masses
+        .par_iter()
+        .map(|&m| {
+            let (mut lo, mut hi) = range;
+            match (locks(lo, m)?, locks(hi, m)?) {
+                (true, true) => return Ok(Edge::AllLockUp),
+                (false, false) => return Ok(Edge::NoneLockUp),
+                (false, true) => return Ok(Edge::NoneLockUp),
+                (true, false) => {}
+            }
+            while hi - lo > tol {
+                let mid = 0.5 * (lo + hi);
+                if locks(mid, m)? {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            Ok(Edge::At(0.5 * (lo + hi)))
+        })
+        .collect()
+}
+
 /// What the inverse design solves for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Unknown {
@@ -711,6 +780,41 @@ mod tests {
         assert_eq!(one_thread, whole);
         let dup = vec![parts[0].clone(), parts[0].clone()];
         assert!(merge(&dup).is_err());
+    }
+
+    #[test]
+    fn the_engagement_edge_separates_designs_that_lock_up_from_those_that_do_not() {
+        let scene = scooter();
+        let masses = [0.07, 0.085, 0.1];
+        let tol = 0.5;
+        let edges = engagement_edges(&scene, Configuration::A, 1.0, &masses, (22.5, 675.0), tol)
+            .expect("runs");
+        for (m, e) in masses.iter().zip(&edges) {
+            let Edge::At(f) = *e else {
+                panic!("m = {m}: {e:?}");
+            };
+            let locks = |f: f64| {
+                evaluate(
+                    &scene,
+                    &DesignPoint {
+                        config: Configuration::A,
+                        preload: f,
+                        mass: *m,
+                        scale: 1.0,
+                    },
+                )
+                .expect("runs")
+                .full_engagement
+                .is_some()
+            };
+            assert!(locks(f - tol) && !locks(f + tol), "m = {m}: edge {f}");
+        }
+        // Heavier shoes lock up against stiffer springs.
+        let f = |e: &Edge| if let Edge::At(f) = e { *f } else { f64::NAN };
+        assert!(
+            f(&edges[0]) < f(&edges[1]) && f(&edges[1]) < f(&edges[2]),
+            "{edges:?}"
+        );
     }
 
     #[test]

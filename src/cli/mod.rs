@@ -177,9 +177,13 @@ pub struct HeatmapArgs {
     /// Geometry scale of the map.
     #[arg(long, default_value_t = 1.0)]
     pub geo_scale: f64,
-    /// Output recording.
+    /// Output recording (with --boundary-only: the boundary's CSV).
     #[arg(long, value_name = "FILE.rrd")]
-    pub save: PathBuf,
+    pub save: Option<PathBuf>,
+    /// Write only the simulated engagement boundary, as CSV (shoe_mass_kg,spring_preload_n),
+    /// to --save.
+    #[arg(long)]
+    pub boundary_only: bool,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,

@@ -419,12 +419,42 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|lines| heatmap::sweep_dots(&model, lines, config, args.geo_scale))
         .unwrap_or_default();
+    // The truth beside the network: where simulation of the study's scene stops locking up.
+    let scene = study::scene()?;
+    let boundary = heatmap::SimulatedBoundary::compute(&scene, config, &grid)?;
+    let wrong_area = boundary.disagreement(&grid);
+    if args.boundary_only {
+        let mut csv = String::from("shoe_mass_kg,spring_preload_n\n");
+        for (m, e) in boundary.masses.iter().zip(&boundary.edges) {
+            if let crate::sweep::Edge::At(f) = e {
+                csv += &format!("{m},{f}\n");
+            }
+        }
+        let out = args.save.as_ref().ok_or_else(|| {
+            UsageError("--boundary-only writes the boundary as CSV: give --save FILE.csv".into())
+        })?;
+        crate::atomic::write(out, csv.as_bytes())?;
+        if !args.quiet {
+            outln!(
+                "wrote {}: the simulated engagement boundary of configuration {config} at geo_scale {}",
+                out.display(),
+                fmt_num(args.geo_scale)
+            );
+        }
+        return Ok(());
+    }
+    let save = args
+        .save
+        .as_ref()
+        .ok_or_else(|| UsageError("give --save FILE.rrd".into()))?;
     let name = format!("engagement heatmap, configuration {config}");
-    crate::viz::output::save_recording(&args.save, &name, |rec| {
+    crate::viz::output::save_recording(save, &name, |rec| {
         heatmap::log_heatmap(rec, crate::viz::paths::HEATMAP, &grid, &dots, None)?;
+        boundary.log(rec, crate::viz::paths::HEATMAP, &grid)?;
         let mut views = vec![
             rerun::blueprint::Spatial2DView::new(format!(
-                "Engagement probability, configuration {config} (network)"
+                "Engagement, configuration {config}: network (red p = 0.5) vs simulation (green); they disagree on {:.1} % (magenta)",
+                100.0 * wrong_area
             ))
             .with_origin(crate::viz::paths::HEATMAP)
             .into(),
@@ -457,12 +487,13 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         .count();
     if !args.quiet {
         outln!(
-            "wrote {}: {}×{} probabilities at geo_scale {}, {} ({wrong} misclassified)",
-            args.save.display(),
+            "wrote {}: {}×{} probabilities at geo_scale {}, {} ({wrong} misclassified); the network disagrees with simulation on {:.2} % of the map",
+            save.display(),
             args.resolution,
             args.resolution,
             fmt_num(args.geo_scale),
             super::plural(dots.len() as u64, "simulated design"),
+            100.0 * wrong_area
         );
     }
     Ok(())

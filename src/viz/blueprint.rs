@@ -10,10 +10,11 @@ use rerun::time::TimeInt;
 use super::paths as p;
 
 /// The run layout: clutch and gearbox on the left, time plots and state lanes in the middle,
-/// events and documents on the right; the time panel selects `selection` (s) if given.
+/// events and documents on the right; the time panel selects `selection` (s) if given, and
+/// `heatmap` is the engagement map's disagreement with simulation when it is logged.
 pub fn run_blueprint(
     selection: Option<(f64, f64)>,
-    heatmap: bool,
+    heatmap: Option<f64>,
     swing_exaggeration: f64,
     carrier_frame: bool,
     cycle: bool,
@@ -108,10 +109,13 @@ pub fn run_blueprint(
             .with_origin(p::PLOT_ACCEL)
             .into(),
     ]);
-    if heatmap {
+    if let Some(wrong) = heatmap {
         docs.insert(
             0,
-            Spatial2DView::new("Engagement probability (network)")
+            Spatial2DView::new(format!(
+                "Engagement: network (red p = 0.5) vs simulation (green); they disagree on {:.1} % (magenta)",
+                100.0 * wrong
+            ))
                 .with_origin(p::HEATMAP)
                 .into(),
         );

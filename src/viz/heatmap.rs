@@ -8,7 +8,7 @@ use crate::physics::Configuration;
 use crate::scene::Scenario;
 use crate::study;
 use crate::surrogate::Model;
-use crate::sweep::CsvLine;
+use crate::sweep::{CsvLine, Edge};
 use crate::units::fmt_num;
 
 /// A probability grid: `res_p` preloads × `res_m` masses, row-major by mass (lowest first).
@@ -291,6 +291,114 @@ pub fn log_heatmap(
     Ok(())
 }
 
+/// The simulated boundary next to the network's map: edges at `masses`, linear between them.
+pub struct SimulatedBoundary {
+    /// Shoe masses, kg, ascending.
+    pub masses: Vec<f64>,
+    /// Where designs stop locking up at each mass.
+    pub edges: Vec<Edge>,
+}
+
+impl SimulatedBoundary {
+    /// Computes the boundary over the grid's mass range (40 masses, to a quarter of a cell).
+    pub fn compute(
+        scene: &Scenario,
+        config: Configuration,
+        grid: &ProbabilityGrid,
+    ) -> anyhow::Result<Self> {
+        let n = 40;
+        let masses: Vec<f64> = (0..n)
+            .map(|k| grid.mass.0 + (grid.mass.1 - grid.mass.0) * k as f64 / (n - 1) as f64)
+            .collect();
+        let tol = 0.25 * (grid.preload.1 - grid.preload.0) / grid.res_p as f64;
+        let edges = crate::sweep::engagement_edges(
+            scene,
+            config,
+            grid.geo_scale,
+            &masses,
+            grid.preload,
+            tol,
+        )?;
+        Ok(SimulatedBoundary { masses, edges })
+    }
+
+    /// Whether simulation says the design locks up (the edge interpolated in mass).
+    pub fn locks_up(&self, preload: f64, mass: f64) -> bool {
+        let k = self
+            .masses
+            .partition_point(|&m| m <= mass)
+            .clamp(1, self.masses.len() - 1);
+        let (m0, m1) = (self.masses[k - 1], self.masses[k]);
+        let near = if (mass - m0).abs() <= (m1 - mass).abs() {
+            k - 1
+        } else {
+            k
+        };
+        match (self.edges[k - 1], self.edges[k]) {
+            (Edge::At(a), Edge::At(b)) => preload < a + (b - a) * (mass - m0) / (m1 - m0),
+            _ => self.edges[near].locks_up(preload),
+        }
+    }
+
+    /// The share of the map's cells where the network's class (p ≥ 0.5) differs from
+    /// simulation's.
+    pub fn disagreement(&self, grid: &ProbabilityGrid) -> f64 {
+        let mut wrong = 0;
+        for j in 0..grid.res_m {
+            for i in 0..grid.res_p {
+                let net = grid.p[j * grid.res_p + i] >= 0.5;
+                if net != self.locks_up(grid.preload_at(i), grid.mass_at(j)) {
+                    wrong += 1;
+                }
+            }
+        }
+        wrong as f64 / (grid.res_p * grid.res_m) as f64
+    }
+
+    /// Logs the boundary as a line and the disagreeing cells shaded, under `base`.
+    pub fn log(
+        &self,
+        rec: &RecordingStream,
+        base: &str,
+        grid: &ProbabilityGrid,
+    ) -> anyhow::Result<()> {
+        let line: Vec<[f32; 2]> = self
+            .masses
+            .iter()
+            .zip(&self.edges)
+            .filter_map(|(&m, e)| match e {
+                Edge::At(f) => Some(grid.to_image(*f, m)),
+                _ => None,
+            })
+            .collect();
+        rec.log_static(
+            format!("{base}/simulated_boundary").as_str(),
+            &LineStrips2D::new([line])
+                .with_colors([Color::from_rgb(0, 200, 120)])
+                .with_radii([0.5 * grid.res_p as f32 / 200.0]),
+        )?;
+        let (w, h) = (grid.res_p, grid.res_m);
+        let mut rgba = Vec::with_capacity(w * h * 4);
+        for row in 0..h {
+            let j = h - 1 - row;
+            for i in 0..w {
+                let net = grid.p[j * w + i] >= 0.5;
+                let sim = self.locks_up(grid.preload_at(i), grid.mass_at(j));
+                rgba.extend_from_slice(if net != sim {
+                    &[230, 0, 200, 150]
+                } else {
+                    &[0, 0, 0, 0]
+                });
+            }
+        }
+        rec.log_static(
+            format!("{base}/disagreement").as_str(),
+            &Image::from_rgba32(rgba, [w as u32, h as u32]).with_draw_order(1.0),
+        )?;
+        Ok(())
+    }
+}
+
 /// The designs of one configuration at one scale of a sweep, with the network's probabilities.
 pub fn sweep_dots(model: &Model, lines: &[CsvLine], config: Configuration, scale: f64) -> Vec<Dot> {
     let rows: Vec<&CsvLine> = lines
@@ -311,10 +419,14 @@ pub fn sweep_dots(model: &Model, lines: &[CsvLine], config: Configuration, scale
 
 /// The shipped network's engagement map for the scene's configuration, with the scene's design
 /// marked, when the scene belongs to the source's study (the networks know nothing else).
-/// Returns whether it was logged.
-pub fn log_engagement_map(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<bool> {
+/// Returns, when it was logged, the share of the map where the network disagrees with
+/// simulation.
+pub fn log_engagement_map(
+    rec: &RecordingStream,
+    scenario: &Scenario,
+) -> anyhow::Result<Option<f64>> {
     if !study::contains(&scenario.system)? {
-        return Ok(false);
+        return Ok(None);
     }
     let design = scenario.design();
     let model = study::shipped_model(design.config)?;
@@ -339,5 +451,7 @@ pub fn log_engagement_map(rec: &RecordingStream, scenario: &Scenario) -> anyhow:
         &dots,
         Some((design.preload, design.mass, label)),
     )?;
-    Ok(true)
+    let boundary = SimulatedBoundary::compute(scenario, design.config, &grid)?;
+    boundary.log(rec, super::paths::HEATMAP, &grid)?;
+    Ok(Some(boundary.disagreement(&grid)))
 }

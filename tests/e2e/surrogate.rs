@@ -392,3 +392,42 @@ fn predictions_outside_the_training_ranges_are_flagged() {
     assert_eq!(v[0]["in_domain"], true);
     assert!(text(&o).1.is_empty(), "no warning inside the ranges");
 }
+
+#[test]
+fn the_shipped_networks_agree_with_the_simulated_boundary_on_98_percent_of_the_map() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for c in ["a", "b"] {
+        let model = format!(
+            "{}/assets/model_config_{c}.safetensors",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let o = clutchsim(
+            dir.path(),
+            &["heatmap", "--model", &model, "--save", "h.rrd"],
+        );
+        assert!(o.status.success(), "{:?}", text(&o));
+        let out = text(&o).0;
+        let pct: f64 = out
+            .split("disagrees with simulation on ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no fraction in {out}"));
+        assert!(pct < 2.0, "configuration {c}: {pct} %");
+        let o = clutchsim(
+            dir.path(),
+            &[
+                "heatmap",
+                "--model",
+                &model,
+                "--boundary-only",
+                "--save",
+                "b.csv",
+            ],
+        );
+        assert!(o.status.success(), "{:?}", text(&o));
+        let csv = std::fs::read_to_string(dir.path().join("b.csv")).expect("csv");
+        assert!(csv.starts_with("shoe_mass_kg,spring_preload_n\n"));
+        assert!(csv.lines().count() > 10, "{csv}");
+    }
+}
