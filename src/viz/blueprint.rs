@@ -30,7 +30,9 @@ pub fn run_blueprint(
         ))
         .with_origin(p::CLUTCH)
         .into(),
-        Spatial2DView::new("Gearbox: active torque path")
+        Spatial2DView::new(
+            "Gearbox: the torque path lit (1st gear through the one-way clutch, 2nd through the clutch)",
+        )
             .with_origin(p::GEARBOX)
             .into(),
     ])

@@ -186,12 +186,13 @@ pub fn log_heatmap(
         pos.push([-5.0 * tick, y]);
         labels.push(format!("{m:.3} kg"));
     }
-    pos.push([wf / 2.0, hf + 7.0 * tick]);
+    // Axis titles clear of the tick labels: below the preload ticks, above the mass ticks.
+    pos.push([wf / 2.0, hf + 8.0 * tick]);
     labels.push(format!(
         "spring preload F_pre (nominal, N) at geometry scale {}",
-        grid.geo_scale
+        fmt_num(grid.geo_scale)
     ));
-    pos.push([-5.0 * tick, -3.0 * tick]);
+    pos.push([-5.0 * tick, -6.0 * tick]);
     labels.push("shoe mass m (kg)".into());
     rec.log_static(
         format!("{base}/axes").as_str(),
@@ -217,7 +218,7 @@ pub fn log_heatmap(
     }
     let legend = format!("{base}/legend");
     let scale = 0.5 * wf / bar_w as f32;
-    let (lx, ly) = (0.25 * wf, hf + 12.0 * tick);
+    let (lx, ly) = (0.25 * wf, hf + 14.0 * tick);
     rec.log_static(
         legend.as_str(),
         &Transform3D::from_translation([lx, ly, 0.0]).with_scale(scale),
@@ -229,19 +230,14 @@ pub fn log_heatmap(
     let bw = bar_w as f32;
     rec.log_static(
         format!("{legend}/labels").as_str(),
+        // Three labels under the bar, one bar-width apart; the view's title is the caption.
         &Points2D::new([
-            [0.0f32, bar_rows as f32 + 5.0],
-            [bw / 2.0, bar_rows as f32 + 5.0],
-            [bw, bar_rows as f32 + 5.0],
-            [bw / 2.0, -6.0],
+            [0.0f32, bar_rows as f32 + 6.0],
+            [bw / 2.0, bar_rows as f32 + 6.0],
+            [bw, bar_rows as f32 + 6.0],
         ])
         .with_radii([0.01])
-        .with_labels([
-            "p = 0",
-            "0.5 (red line)",
-            "p = 1",
-            "engagement probability (network)",
-        ]),
+        .with_labels(["p = 0", "p = 0.5", "p = 1"]),
     )?;
     // Simulated designs: black engaged, white failed, red rings where the network is wrong.
     let r = 0.6 * wf / 200.0;
@@ -276,8 +272,7 @@ pub fn log_heatmap(
                 .map(|d| grid.to_image(d.point.preload, d.point.mass)),
         )
         .with_radii([2.5 * r])
-        .with_colors([Color::from_unmultiplied_rgba(255, 0, 0, 160)])
-        .with_labels(wrong.iter().map(|d| format!("p = {:.2}", d.probability))),
+        .with_colors([Color::from_unmultiplied_rgba(255, 0, 0, 160)]),
     )?;
     if let Some((pre, m, label)) = marked {
         rec.log_static(
@@ -439,11 +434,8 @@ pub fn log_engagement_map(
     );
     let dots = sweep_dots(&model, &study::source_grid()?, design.config, design.scale);
     let prob = model.predict_designs(&[design])[0];
-    let label = format!(
-        "this scene: F_pre = {} N, m = {} kg, p = {prob:.2}",
-        fmt_num(design.preload),
-        fmt_num(design.mass)
-    );
+    // A short label that does not cover the map; the numbers are in the run summary.
+    let label = format!("this scene (p = {prob:.2})");
     log_heatmap(
         rec,
         super::paths::HEATMAP,
