@@ -5,12 +5,9 @@
 use std::path::Path;
 
 use crate::design::DesignPoint;
-use rerun::blueprint::{
-    Blueprint, Grid, Spatial2DView, Spatial3DView, TextDocumentView, TimeSeriesView,
-};
+use rerun::blueprint::{Blueprint, Grid, Spatial2DView, Spatial3DView, TextDocumentView};
 use rerun::{
-    Color, Image, LineStrips3D, Mesh3D, Points2D, Points3D, RecordingStream, Scalars, TextDocument,
-    TimeColumn,
+    Color, Image, LineStrips3D, Mesh3D, Points2D, Points3D, RecordingStream, TextDocument,
 };
 
 use super::output::{save_recording, send_layout};
@@ -339,6 +336,7 @@ fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Res
         .unwrap_or(1.0);
     let mut views = Vec::new();
     let mut maps = Vec::new();
+    let mut line_views = Vec::new();
     for config in Configuration::ALL {
         let Some(s) = surface(rows, config, scale) else {
             continue;
@@ -367,27 +365,18 @@ fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Res
                 .with_origin(cmap.as_str())
                 .into(),
         );
-        // The raw numbers, one row per design, as columns on a `design` sequence.
-        let cfg_rows: Vec<&SweepRow> = rows.iter().filter(|r| r.point.config == config).collect();
-        let design = TimeColumn::new_sequence("design", 0..cfg_rows.len() as i64);
-        let fe: Vec<f64> = cfg_rows
-            .iter()
-            .map(|r| r.full_engagement.map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w)))
-            .collect();
-        let ce: Vec<f64> = cfg_rows
-            .iter()
-            .map(|r| rad_s_to_rpm(r.contact_speed))
-            .collect();
-        rec.send_columns(
-            format!("sweep/{config}/series/full_engagement_rpm").as_str(),
-            [design.clone()],
-            Scalars::new(fe).columns_of_unit_batches()?,
-        )?;
-        rec.send_columns(
-            format!("sweep/{config}/series/contact_speed_rpm").as_str(),
-            [design],
-            Scalars::new(ce).columns_of_unit_batches()?,
-        )?;
+        // The source's Figures 6 and 7 as lines: lock-up speed over preload, one line per mass.
+        let lines = format!("sweep/{config}/lockup_lines");
+        log_lockup_lines(rec, &lines, &s, range)?;
+        line_views.push(
+            Spatial2DView::new(format!(
+                "{config}: first lock-up speed (rpm) over preload, one line per shoe mass (light to dark: {} to {} kg)",
+                s.masses.first().copied().unwrap_or_default(),
+                s.masses.last().copied().unwrap_or_default()
+            ))
+            .with_origin(lines.as_str())
+            .into(),
+        );
     }
     let engaged = full.len();
     rec.log_static(
@@ -404,21 +393,101 @@ fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Res
             crange.1
         )),
     )?;
-    let mut cells = views;
+    // The source's Figures 6 and 7 first, A and B side by side.
+    let mut cells = line_views;
+    cells.extend(views);
     cells.extend(maps);
     cells.push(
         TextDocumentView::new("About this sweep")
             .with_origin("sweep/about")
             .into(),
     );
-    cells.push(
-        TimeSeriesView::new("Per design, in CSV order (rpm)")
-            .with_origin("/sweep")
-            .with_contents(["+ /sweep/A/series/**", "+ /sweep/B/series/**"])
-            .into(),
-    );
     send_layout(
         rec,
         Blueprint::new(Grid::new(cells).with_grid_columns(4)).with_auto_views(false),
     )
+}
+
+/// Lock-up speed over preload, one line per shoe mass (a gap where a design does not lock up),
+/// with axes, in a 200 × 100 drawing.
+fn log_lockup_lines(
+    rec: &RecordingStream,
+    base: &str,
+    s: &Surface,
+    (lo, hi): (f64, f64),
+) -> anyhow::Result<()> {
+    let (p0, p1) = (
+        s.preloads.first().copied().unwrap_or(0.0),
+        s.preloads.last().copied().unwrap_or(1.0),
+    );
+    let (w, h) = (200.0f32, 100.0f32);
+    let x = |p: f64| ((p - p0) / (p1 - p0).max(1e-12)) as f32 * w;
+    let y = |rpm: f64| (1.0 - (rpm - lo) / (hi - lo).max(1e-12)) as f32 * h;
+    let nm = s.masses.len();
+    let mut strips = Vec::new();
+    let mut colors = Vec::new();
+    for (j, _) in s.masses.iter().enumerate() {
+        let shade = if nm > 1 {
+            j as f64 / (nm - 1) as f64
+        } else {
+            1.0
+        };
+        let c = |a: f64, b: f64| (a + (b - a) * shade).round() as u8;
+        let color = rerun::Color::from_rgb(c(190.0, 20.0), c(215.0, 60.0), c(240.0, 140.0));
+        // Split the line where designs stop locking up.
+        let mut current = Vec::new();
+        for (i, &p) in s.preloads.iter().enumerate() {
+            let rpm = s.full[i * nm + j];
+            if rpm.is_nan() {
+                if current.len() > 1 {
+                    strips.push(std::mem::take(&mut current));
+                    colors.push(color);
+                }
+                current.clear();
+            } else {
+                current.push([x(p), y(rpm)]);
+            }
+        }
+        if current.len() > 1 {
+            strips.push(current);
+            colors.push(color);
+        }
+    }
+    rec.log_static(
+        format!("{base}/lines").as_str(),
+        &rerun::LineStrips2D::new(strips)
+            .with_colors(colors)
+            .with_radii([0.7]),
+    )?;
+    let tick = 2.0f32;
+    let mut axes = vec![vec![[0.0, h], [w, h]], vec![[0.0, 0.0], [0.0, h]]];
+    let mut pos = Vec::new();
+    let mut labels = Vec::new();
+    for k in 0..=4 {
+        let f = k as f64 / 4.0;
+        let xp = f as f32 * w;
+        axes.push(vec![[xp, h], [xp, h + tick]]);
+        pos.push([xp, h + 4.0 * tick]);
+        labels.push(format!("{:.0} N", p0 + (p1 - p0) * f));
+        let yp = (1.0 - f) as f32 * h;
+        axes.push(vec![[0.0, yp], [-tick, yp]]);
+        pos.push([-9.0 * tick, yp]);
+        labels.push(format!("{:.0} rpm", lo + (hi - lo) * f));
+    }
+    pos.push([w / 2.0, h + 10.0 * tick]);
+    labels.push("spring preload F_pre (nominal, N)".into());
+    rec.log_static(
+        format!("{base}/axes").as_str(),
+        &rerun::LineStrips2D::new(axes)
+            .with_colors([rerun::Color::from_rgb(200, 200, 200)])
+            .with_radii([0.15]),
+    )?;
+    rec.log_static(
+        format!("{base}/axes/labels").as_str(),
+        &rerun::Points2D::new(pos)
+            .with_radii([0.01])
+            .with_labels(labels)
+            .with_colors([rerun::Color::from_rgb(220, 220, 220)]),
+    )?;
+    Ok(())
 }
