@@ -6,46 +6,50 @@ use rerun::log::{Chunk, LogMsg};
 
 use super::{clutchsim, scene, text};
 
-/// Temporal rows per entity (every logged entity is listed) and timeline names of the recording store in an .rrd file, plus whether a
-/// blueprint came with it.
-pub fn read_back(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>, bool) {
+/// Every chunk of an .rrd file, with whether it belongs to the recording (else the blueprint).
+fn chunks(path: &Path) -> Vec<(bool, Chunk)> {
     let reader = std::io::BufReader::new(std::fs::File::open(path).expect("recording exists"));
+    DecoderApp::decode_lazy(reader)
+        .filter_map(|msg| match msg.expect("decodes") {
+            LogMsg::ArrowMsg(store, arrow) => Some((
+                store.is_recording(),
+                Chunk::from_arrow_msg(&arrow).expect("chunk"),
+            )),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Temporal rows per entity (every logged entity is listed) and timeline names of the recording
+/// store in an .rrd file, plus whether a blueprint came with it.
+pub fn read_back(path: &Path) -> (BTreeMap<String, usize>, BTreeSet<String>, bool) {
     let mut rows = BTreeMap::new();
     let mut timelines = BTreeSet::new();
     let mut blueprint = false;
-    for msg in DecoderApp::decode_lazy(reader) {
-        if let LogMsg::ArrowMsg(store, arrow) = msg.expect("decodes") {
-            if !store.is_recording() {
-                blueprint = true;
-                continue;
-            }
-            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk");
-            // Static rows (styles, geometry, documents) mark presence; only temporal rows count.
-            let n = if chunk.is_static() {
-                0
-            } else {
-                chunk.num_rows()
-            };
-            *rows.entry(chunk.entity_path().to_string()).or_default() += n;
-            timelines.extend(chunk.timelines().keys().map(|t| t.as_str().to_owned()));
+    for (recording, chunk) in chunks(path) {
+        if !recording {
+            blueprint = true;
+            continue;
         }
+        // Static rows (styles, geometry, documents) mark presence; only temporal rows count.
+        let n = if chunk.is_static() {
+            0
+        } else {
+            chunk.num_rows()
+        };
+        *rows.entry(chunk.entity_path().to_string()).or_default() += n;
+        timelines.extend(chunk.timelines().keys().map(|t| t.as_str().to_owned()));
     }
     (rows, timelines, blueprint)
 }
 
 /// The blueprint's entity paths of an .rrd file (views, containers and their properties).
 pub fn blueprint_paths(path: &Path) -> Vec<String> {
-    let reader = std::io::BufReader::new(std::fs::File::open(path).expect("recording exists"));
-    let mut paths = Vec::new();
-    for msg in DecoderApp::decode_lazy(reader) {
-        if let LogMsg::ArrowMsg(store, arrow) = msg.expect("decodes")
-            && !store.is_recording()
-        {
-            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk");
-            paths.push(chunk.entity_path().to_string());
-        }
-    }
-    paths
+    chunks(path)
+        .into_iter()
+        .filter(|(recording, _)| !recording)
+        .map(|(_, chunk)| chunk.entity_path().to_string())
+        .collect()
 }
 
 #[test]
