@@ -368,20 +368,19 @@ impl Logger {
                     .with_radii([0.6]),
             )?;
         }
+        // Short labels beside their parts (they keep their size on screen while the small panel
+        // shrinks the drawing): the view's title says what the highlighted path means.
         let labels: [([f32; 2], String); 7] = [
-            ([8.0, 10.0], "shaft 1 (input)".into()),
-            ([70.0, -26.0], format!("clutch: {}", clutch.label())),
-            ([112.0, -10.0], "shaft 2 (driven)".into()),
-            ([21.0, 34.0], format!("1st gear n1 = {n1}")),
+            ([34.0, -13.0], "input".into()),
+            ([70.0, -28.0], format!("clutch {}", clutch.label())),
+            ([112.0, -13.0], "driven".into()),
+            ([2.0, 34.0], format!("n1 = {n1}")),
             (
                 [21.0, 88.0],
-                format!(
-                    "one-way clutch: {}",
-                    if owc_locked { "locked" } else { "free" }
-                ),
+                format!("one-way {}", if owc_locked { "locked" } else { "free" }),
             ),
-            ([143.0, 34.0], format!("2nd gear n2 = {n2}")),
-            ([150.0, 80.0], "output".into()),
+            ([162.0, 34.0], format!("n2 = {n2}")),
+            ([160.0, 80.0], "output".into()),
         ];
         rec.log(
             format!("{}/labels", p::GEARBOX).as_str(),
