@@ -4,7 +4,7 @@
 
 use std::cmp::Ordering;
 
-use crate::physics::{ClutchError, ClutchParams, Configuration, limits};
+use crate::physics::{ClutchParams, Configuration};
 use crate::units::fmt_num;
 
 /// One design: what the study varies.
@@ -40,13 +40,6 @@ impl DesignPoint {
         if !keep_rate {
             params.spring_rate = None;
         }
-    }
-
-    /// The range rules of the three design variables (the clutch's own, [`limits`]).
-    pub fn check(&self) -> Result<(), ClutchError> {
-        limits::SPRING_PRELOAD_N.check(self.preload)?;
-        limits::SHOE_MASS_KG.check(self.mass)?;
-        limits::GEO_SCALE.check(self.scale)
     }
 
     /// The network's inputs `[N, kg, -]`, in the order of `surrogate::FEATURE_NAMES`.

@@ -19,8 +19,6 @@ pub const MASS_RANGE_KG: (f64, f64) = (0.01, 0.15);
 pub const MASS_GRID: &str = "0.01:0.15:0.005";
 /// Geometry scales of the study.
 pub const SCALES: [f64; 3] = [0.95, 0.975, 1.0];
-/// The scale list, as a sweep range.
-pub const SCALE_GRID: &str = "0.95,0.975,1.0";
 
 const SCENE: &str = include_str!("../scenes/scooter_config_a.toml");
 const GRID: &str = include_str!("../assets/source_grid.csv");

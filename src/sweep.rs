@@ -543,8 +543,7 @@ pub fn engagement_edges(
             let (mut lo, mut hi) = range;
             match (locks(lo, m)?, locks(hi, m)?) {
                 (true, true) => return Ok(Edge::AllLockUp),
-                (false, false) => return Ok(Edge::NoneLockUp),
-                (false, true) => return Ok(Edge::NoneLockUp),
+                (false, _) => return Ok(Edge::NoneLockUp),
                 (true, false) => {}
             }
             while hi - lo > tol {

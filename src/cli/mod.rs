@@ -382,11 +382,9 @@ fn check(scenes: &[PathBuf], set: &SetArgs, quiet: bool) -> anyhow::Result<()> {
     // Every scene is checked even if standard output goes away: its verdict is the exit code.
     let mut stdout_open = true;
     for path in scenes {
-        match set.load(path) {
+        // Warnings go to standard error even under --quiet: they are part of the check.
+        match set.load_warn(path, false) {
             Ok(s) => {
-                for w in &s.warnings {
-                    eprintln!("warning: {w}");
-                }
                 if !quiet && stdout_open {
                     let mut text = format!("ok: {} ({})", path.display(), s.title());
                     if !s.defaults.is_empty() {

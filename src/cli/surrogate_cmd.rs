@@ -415,14 +415,17 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    let dots: Vec<Dot> = sweep
-        .as_ref()
-        .map(|lines| heatmap::sweep_dots(&model, lines, config, args.geo_scale))
-        .unwrap_or_default();
+    // The output is known before the expensive part (the simulated boundary) starts.
+    let save = args.save.as_ref().ok_or_else(|| {
+        UsageError(if args.boundary_only {
+            "--boundary-only writes the boundary as CSV: give --save FILE.csv".into()
+        } else {
+            "give --save FILE.rrd".into()
+        })
+    })?;
     // The truth beside the network: where simulation of the study's scene stops locking up.
     let scene = study::scene()?;
     let boundary = heatmap::SimulatedBoundary::compute(&scene, config, &grid)?;
-    let wrong_area = boundary.disagreement(&grid);
     if args.boundary_only {
         let mut csv = String::from("shoe_mass_kg,spring_preload_n\n");
         for (m, e) in boundary.masses.iter().zip(&boundary.edges) {
@@ -430,27 +433,26 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
                 csv += &format!("{m},{f}\n");
             }
         }
-        let out = args.save.as_ref().ok_or_else(|| {
-            UsageError("--boundary-only writes the boundary as CSV: give --save FILE.csv".into())
-        })?;
-        crate::atomic::write(out, csv.as_bytes())?;
+        crate::atomic::write(save, csv.as_bytes())?;
         if !args.quiet {
             outln!(
                 "wrote {}: the simulated engagement boundary of configuration {config} at geo_scale {}",
-                out.display(),
+                save.display(),
                 fmt_num(args.geo_scale)
             );
         }
         return Ok(());
     }
-    let save = args
-        .save
+    let dots: Vec<Dot> = sweep
         .as_ref()
-        .ok_or_else(|| UsageError("give --save FILE.rrd".into()))?;
+        .map(|lines| heatmap::sweep_dots(&model, lines, config, args.geo_scale))
+        .unwrap_or_default();
+    let disagreeing = boundary.disagreeing_cells(&grid);
+    let wrong_area = heatmap::share(&disagreeing);
     let name = format!("engagement heatmap, configuration {config}");
     crate::viz::output::save_recording(save, &name, |rec| {
         heatmap::log_heatmap(rec, crate::viz::paths::HEATMAP, &grid, &dots, None)?;
-        boundary.log(rec, crate::viz::paths::HEATMAP, &grid)?;
+        boundary.log(rec, crate::viz::paths::HEATMAP, &grid, &disagreeing)?;
         let mut views = vec![
             rerun::blueprint::Spatial2DView::new(format!(
                 "Engagement, configuration {config}: network (red p = 0.5) vs simulation (green); they disagree on {:.1} % (magenta)",

@@ -8,7 +8,7 @@
 use super::integrator::State;
 use super::{EventKind, StopReason, System};
 use crate::physics::{Cycle, Drive, Friction, Scooter};
-use crate::units::rad_s_to_rpm;
+use crate::units::{m_s_to_km_h, rad_s_to_rpm};
 
 /// Gearbox mode with its frozen slip direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -198,6 +198,10 @@ pub(super) struct RiderOut {
     pub unsaturated: f64,
     /// The command in [−1, 1].
     pub command: f64,
+    /// The road load at the output shaft, N·m.
+    pub road_torque: f64,
+    /// The motor's full-pedal torque, N·m, when the feedforward needed it.
+    pub motor_torque: Option<f64>,
 }
 
 impl Model<'_> {
@@ -268,13 +272,16 @@ impl Model<'_> {
         let slope = c
             .trace
             .acceleration_on(ctx.rider.preview_segment, t + c.rider.preview);
-        let ff_force = s.load_torque(w_out) / r_r + inertia / (r_r * r_r) * slope;
+        let road_torque = s.load_torque(w_out);
+        let ff_force = road_torque / r_r + inertia / (r_r * r_r) * slope;
         let ff_torque = ff_force * r_r;
+        let mut motor_torque = None;
         let ff = if ctx.rider.ff_drive {
+            let motor = s.motor.torque_on_segment(ctx.motor_segment, y[1]);
+            motor_torque = Some(motor);
             // A motor map that reaches zero torque cannot deliver the feedforward: the command
             // saturates instead of dividing by zero.
-            let motor = s.motor.torque_on_segment(ctx.motor_segment, y[1]).max(1e-9);
-            ff_torque / (ratio * motor)
+            ff_torque / (ratio * motor.max(1e-9))
         } else {
             ff_torque / c.rider.brake_max_torque
         };
@@ -295,6 +302,8 @@ impl Model<'_> {
             ff_force,
             unsaturated,
             command,
+            road_torque,
+            motor_torque,
         })
     }
 
@@ -315,15 +324,22 @@ impl Model<'_> {
                 0.0,
             ),
             Drive::Cycle(c) => {
+                // The rider has already evaluated the road load and, when driving, the motor
+                // at this state; they are reused rather than looked up again.
                 let u = rider.map_or(0.0, |r| r.command);
-                let road = c.scooter.load_torque(y[3] / self.sys.gearbox.second_ratio);
+                let road = rider.map_or_else(
+                    || c.scooter.load_torque(y[3] / self.sys.gearbox.second_ratio),
+                    |r| r.road_torque,
+                );
                 // Each pedal's torque is extended smoothly past u = 0; the Pedal guard cuts
                 // the step there.
                 if ctx.rider.braking {
                     let brake = -u * c.rider.brake_max_torque;
                     (0.0, road + brake, brake)
                 } else {
-                    let motor = c.scooter.motor.torque_on_segment(ctx.motor_segment, y[1]);
+                    let motor = rider.and_then(|r| r.motor_torque).unwrap_or_else(|| {
+                        c.scooter.motor.torque_on_segment(ctx.motor_segment, y[1])
+                    });
                     (u * motor, road, 0.0)
                 }
             }
@@ -676,7 +692,7 @@ impl Model<'_> {
                             EventKind::VehicleStop,
                             format!(
                                 "the vehicle stops (trace {:.1} km/h)",
-                                c.trace.speed(t) * 3.6
+                                m_s_to_km_h(c.trace.speed(t))
                             ),
                         ));
                     }
@@ -696,7 +712,7 @@ impl Model<'_> {
             Guard::Feedforward => out.ctx.rider.ff_drive = !before.rider.ff_drive,
             Guard::Miss => {
                 out.ctx.rider.missing = !before.rider.missing;
-                let tol = self.cycle().map_or(0.0, |c| c.trace_tolerance * 3.6);
+                let tol = self.cycle().map_or(0.0, |c| m_s_to_km_h(c.trace_tolerance));
                 out.event = Some(if out.ctx.rider.missing {
                     (
                         EventKind::TraceMissStart,

@@ -132,7 +132,7 @@ pub fn probability_color(p: f64) -> [u8; 3] {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dot {
     /// The design.
-    pub point: crate::design::DesignPoint,
+    pub point: DesignPoint,
     /// Whether simulation says it engages.
     pub engaged: bool,
     /// The network's probability for it.
@@ -335,27 +335,26 @@ impl SimulatedBoundary {
         }
     }
 
-    /// The share of the map's cells where the network's class (p ≥ 0.5) differs from
-    /// simulation's.
-    pub fn disagreement(&self, grid: &ProbabilityGrid) -> f64 {
-        let mut wrong = 0;
-        for j in 0..grid.res_m {
-            for i in 0..grid.res_p {
+    /// For each cell of the map, laid out like `grid.p`, whether the network's class
+    /// (p ≥ 0.5) differs from simulation's.
+    pub fn disagreeing_cells(&self, grid: &ProbabilityGrid) -> Vec<bool> {
+        (0..grid.res_m)
+            .flat_map(|j| (0..grid.res_p).map(move |i| (i, j)))
+            .map(|(i, j)| {
                 let net = grid.p[j * grid.res_p + i] >= 0.5;
-                if net != self.locks_up(grid.preload_at(i), grid.mass_at(j)) {
-                    wrong += 1;
-                }
-            }
-        }
-        wrong as f64 / (grid.res_p * grid.res_m) as f64
+                net != self.locks_up(grid.preload_at(i), grid.mass_at(j))
+            })
+            .collect()
     }
 
-    /// Logs the boundary as a line and the disagreeing cells shaded, under `base`.
+    /// Logs the boundary as a line and the disagreeing cells (from
+    /// [`SimulatedBoundary::disagreeing_cells`]) shaded, under `base`.
     pub fn log(
         &self,
         rec: &RecordingStream,
         base: &str,
         grid: &ProbabilityGrid,
+        disagreeing: &[bool],
     ) -> anyhow::Result<()> {
         let line: Vec<[f32; 2]> = self
             .masses
@@ -377,9 +376,7 @@ impl SimulatedBoundary {
         for row in 0..h {
             let j = h - 1 - row;
             for i in 0..w {
-                let net = grid.p[j * w + i] >= 0.5;
-                let sim = self.locks_up(grid.preload_at(i), grid.mass_at(j));
-                rgba.extend_from_slice(if net != sim {
+                rgba.extend_from_slice(if disagreeing[j * w + i] {
                     &[230, 0, 200, 150]
                 } else {
                     &[0, 0, 0, 0]
@@ -392,6 +389,11 @@ impl SimulatedBoundary {
         )?;
         Ok(())
     }
+}
+
+/// The share of the map's cells that are set in `cells`.
+pub fn share(cells: &[bool]) -> f64 {
+    cells.iter().filter(|&&c| c).count() as f64 / cells.len() as f64
 }
 
 /// The designs of one configuration at one scale of a sweep, with the network's probabilities.
@@ -444,6 +446,7 @@ pub fn log_engagement_map(
         Some((design.preload, design.mass, label)),
     )?;
     let boundary = SimulatedBoundary::compute(scenario, design.config, &grid)?;
-    boundary.log(rec, super::paths::HEATMAP, &grid)?;
-    Ok(Some(boundary.disagreement(&grid)))
+    let disagreeing = boundary.disagreeing_cells(&grid);
+    boundary.log(rec, super::paths::HEATMAP, &grid, &disagreeing)?;
+    Ok(Some(share(&disagreeing)))
 }

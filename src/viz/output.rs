@@ -184,13 +184,7 @@ pub fn send_layout_with_time_range(
     use rerun::log::{Chunk, LogMsg};
 
     let (capture, storage) = rerun::RecordingStreamBuilder::new("clutchsim").memory()?;
-    blueprint.send(
-        &capture,
-        rerun::blueprint::BlueprintActivation {
-            make_active: true,
-            make_default: true,
-        },
-    )?;
+    send_layout(&capture, blueprint)?;
     capture
         .flush_blocking()
         .context("capturing the blueprint")?;

@@ -147,7 +147,7 @@ fn design_finds_the_preload_for_a_target_speed() {
         "{:?}",
         text(&o)
     );
-    let mut json = vec![
+    let json = vec![
         "design",
         s.as_str(),
         "--target-rpm",
@@ -160,7 +160,6 @@ fn design_finds_the_preload_for_a_target_speed() {
     assert_eq!(o.status.code(), Some(3));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
     assert_eq!(v["found"], false);
-    json.pop();
 }
 
 #[test]
