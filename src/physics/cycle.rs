@@ -191,7 +191,7 @@ impl SpeedTrace {
         if t < a || t >= b {
             return 0.0;
         }
-        (self.speeds[seg + 1] - self.speeds[seg]) / (self.times[seg + 1] - self.times[seg])
+        self.accels[seg + 1]
     }
 
     /// Whether the trace is at rest over all of segment `seg` (a stop).
@@ -201,20 +201,30 @@ impl SpeedTrace {
 
     /// The distance the trace covers, m (exact for the piecewise-linear trace).
     pub fn distance(&self) -> f64 {
-        self.times
-            .windows(2)
-            .zip(self.speeds.windows(2))
-            .map(|(t, v)| 0.5 * (v[0] + v[1]) * (t[1] - t[0]))
+        let (a, b) = self.span();
+        self.distance_between(a, b)
+    }
+
+    /// The distance the trace covers from `a` to `b`, m (the trace holds its end speeds
+    /// outside its span).
+    pub fn distance_between(&self, a: f64, b: f64) -> f64 {
+        let mut pts: Vec<f64> = self
+            .times
+            .iter()
+            .copied()
+            .filter(|&t| t > a && t < b)
+            .collect();
+        pts.insert(0, a);
+        pts.push(b);
+        pts.windows(2)
+            .map(|w| 0.5 * (self.speed(w[0]) + self.speed(w[1])) * (w[1] - w[0]))
             .sum()
     }
 
     /// The largest acceleration or deceleration the trace asks for, m/s².
     pub fn max_slope(&self) -> f64 {
-        (0..self.times.len() - 1)
-            .map(|k| {
-                ((self.speeds[k + 1] - self.speeds[k]) / (self.times[k + 1] - self.times[k])).abs()
-            })
-            .fold(0.0, f64::max)
+        // The end values of `accels` are the held speeds' zero slopes.
+        self.accels.iter().map(|a| a.abs()).fold(0.0, f64::max)
     }
 }
 

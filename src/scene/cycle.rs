@@ -24,15 +24,19 @@ pub const BUILT_IN_TRACES: [(&str, &str); 2] = [
 
 const LOAD: &str = "load";
 
-/// Keys that only a cycle has.
-pub(super) const CYCLE_KEYS: [&str; 6] = [
-    "trace",
-    "driver_kp_per_km_h",
-    "driver_ki_per_m",
-    "driver_preview_s",
-    "brake_max_torque_nm",
-    "trace_tolerance_km_h",
-];
+/// The first key that only a cycle has, if `sc` gives one.
+pub(super) fn cycle_key_given(sc: &RawScooter) -> Option<&'static str> {
+    [
+        ("trace", sc.trace.is_some()),
+        ("driver_kp_per_km_h", sc.driver_kp_per_km_h.is_some()),
+        ("driver_ki_per_m", sc.driver_ki_per_m.is_some()),
+        ("driver_preview_s", sc.driver_preview_s.is_some()),
+        ("brake_max_torque_nm", sc.brake_max_torque_nm.is_some()),
+        ("trace_tolerance_km_h", sc.trace_tolerance_km_h.is_some()),
+    ]
+    .into_iter()
+    .find_map(|(key, given)| given.then_some(key))
+}
 
 /// The cycle of a scene: the scooter (already validated) with its trace and rider.
 pub(super) fn cycle(sc: &RawScooter, scooter: Scooter, ck: &Checker) -> Result<Cycle, SceneError> {

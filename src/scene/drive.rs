@@ -48,10 +48,7 @@ pub(super) fn drive(
         ),
         Some(RawLoad::Phases { phases }) => phases_of(phases, ck)?,
         Some(RawLoad::Scooter(sc)) => {
-            if let Some(key) = super::cycle::CYCLE_KEYS
-                .iter()
-                .find(|k| ck.in_file(LOAD, k) || ck.set_on_cli(&format!("{LOAD}.{k}")))
-            {
+            if let Some(key) = super::cycle::cycle_key_given(sc) {
                 return Err(ck.error(
                     LOAD,
                     key,

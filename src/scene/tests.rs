@@ -196,3 +196,21 @@ fn a_rule_between_keys_blames_the_key_that_was_changed() {
         "{e}"
     );
 }
+
+#[test]
+fn a_cycle_key_on_a_scooter_names_its_line_or_the_override() {
+    let e = parse("[load]\nkind = \"scooter\"\ndriver_kp_per_km_h = 0.2\n").expect_err("cycle key");
+    let msg = e.to_string();
+    assert!(msg.contains("test.toml:3"), "{msg}");
+    assert!(msg.contains("load.driver_kp_per_km_h"), "{msg}");
+    assert!(msg.contains("belongs to kind = \"cycle\""), "{msg}");
+    let e = Scenario::parse(
+        Path::new("t.toml"),
+        "[load]\nkind = \"scooter\"\n",
+        &["load.trace=\"wmtc_part1\"".into()],
+    )
+    .expect_err("cycle key from --set");
+    let msg = e.to_string();
+    assert!(msg.contains("load.trace"), "{msg}");
+    assert!(msg.contains("(set with --set)"), "{msg}");
+}

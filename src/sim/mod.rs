@@ -614,7 +614,7 @@ impl Run<'_> {
             let g = &self.model.sys.gearbox;
             let distance = c.scooter.rear_wheel_radius * self.y[2] / g.second_ratio;
             let (t0, _) = c.trace.span();
-            let trace_distance = trace_distance_until(&c.trace, t0.max(0.0), self.t);
+            let trace_distance = c.trace.distance_between(t0.max(0.0), self.t);
             let mut missed = 0.0;
             let mut since = None;
             for e in &self.events {
@@ -966,21 +966,6 @@ impl Run<'_> {
         }
         Ok(())
     }
-}
-
-/// The distance a trace covers from `a` to `b`, m (the trace holds its end speeds outside).
-fn trace_distance_until(trace: &crate::physics::cycle::SpeedTrace, a: f64, b: f64) -> f64 {
-    let mut pts: Vec<f64> = trace
-        .times()
-        .iter()
-        .copied()
-        .filter(|&t| t > a && t < b)
-        .collect();
-    pts.insert(0, a);
-    pts.push(b);
-    pts.windows(2)
-        .map(|w| 0.5 * (trace.speed(w[0]) + trace.speed(w[1])) * (w[1] - w[0]))
-        .sum()
 }
 
 #[cfg(test)]
