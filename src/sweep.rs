@@ -174,15 +174,12 @@ pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, Sweep
             point: *point,
             source,
         })?;
-    let cycle = summary.cycle.as_ref().map(|c| {
-        let count = |k: EventKind| summary.events.iter().filter(|e| e.kind == k).count();
-        CycleColumns {
-            upshifts: count(EventKind::UpshiftStart),
-            downshifts: count(EventKind::Downshift),
-            slip_time_s: c.slip_time,
-            clutch_heat_j: summary.energy.clutch_heat,
-            speed_error_rms_km_h: m_s_to_km_h(c.speed_error_rms),
-        }
+    let cycle = summary.cycle.as_ref().map(|c| CycleColumns {
+        upshifts: summary.count(EventKind::UpshiftStart),
+        downshifts: summary.count(EventKind::Downshift),
+        slip_time_s: c.slip_time,
+        clutch_heat_j: summary.energy.clutch_heat,
+        speed_error_rms_km_h: m_s_to_km_h(c.speed_error_rms),
     });
     Ok(SweepRow {
         point: *point,

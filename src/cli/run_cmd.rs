@@ -107,7 +107,6 @@ struct JsonCycle {
 impl JsonCycle {
     fn of(s: &RunSummary) -> Option<Self> {
         let c = s.cycle.as_ref()?;
-        let count = |k: EventKind| s.events.iter().filter(|e| e.kind == k).count();
         let km = c.distance / 1e3;
         Some(JsonCycle {
             trace: c.trace.clone(),
@@ -117,11 +116,11 @@ impl JsonCycle {
             speed_error_rms_km_h: m_s_to_km_h(c.speed_error_rms),
             speed_error_max_km_h: m_s_to_km_h(c.speed_error_max),
             time_missed_s: c.time_missed,
-            upshifts: count(EventKind::UpshiftStart),
-            lock_ups: count(EventKind::LockUp),
-            break_aways: count(EventKind::BreakAway),
-            downshifts: count(EventKind::Downshift),
-            stops: count(EventKind::VehicleStop),
+            upshifts: s.count(EventKind::UpshiftStart),
+            lock_ups: s.count(EventKind::LockUp),
+            break_aways: s.count(EventKind::BreakAway),
+            downshifts: s.count(EventKind::Downshift),
+            stops: s.count(EventKind::VehicleStop),
             slip_time_s: c.slip_time,
             clutch_heat_j: s.energy.clutch_heat,
             brake_work_j: c.brake_work,

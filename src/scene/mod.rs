@@ -317,33 +317,38 @@ fn line_of(source: &str, offset: usize) -> usize {
     source[..offset.min(source.len())].matches('\n').count() + 1
 }
 
-/// The line of `key = ...`, inside `[table]` if given (a heuristic: scene files are flat).
-fn find_key_line(source: &str, table: Option<&str>, key: &str) -> Option<usize> {
+/// Each line of `source` as (1-based number, trimmed text, whether it is a table header,
+/// the dotted table it belongs to, or that it opens). Arrays of tables are indexed: the
+/// `[[load.phases]]` entries are `load.phases.0`, `load.phases.1`, ...
+fn lines_in_tables(source: &str) -> impl Iterator<Item = (usize, &str, bool, String)> {
     let mut current = String::new();
     let mut counts: std::collections::HashMap<String, usize> = Default::default();
-    for (i, line) in source.lines().enumerate() {
+    source.lines().enumerate().map(move |(i, line)| {
         let l = line.trim();
-        if let Some(h) = l.strip_prefix('[') {
-            let array = h.starts_with('[');
+        let header = l.strip_prefix('[');
+        if let Some(h) = header {
             let name = header_name(h);
-            current = if array {
-                // `[[load.phases]]` entries are `load.phases.0`, `load.phases.1`, ...
+            current = if h.starts_with('[') {
                 let k = counts.entry(name.clone()).or_insert(0);
                 *k += 1;
                 format!("{name}.{}", *k - 1)
             } else {
                 name
             };
-            continue;
         }
-        let Some((k, _)) = l.split_once('=') else {
-            continue;
-        };
-        if k.trim() == key && table.is_none_or(|t| t == current) {
-            return Some(i + 1);
-        }
-    }
-    None
+        (i + 1, l, header.is_some(), current.clone())
+    })
+}
+
+/// The line of `key = ...`, inside `[table]` if given (a heuristic: scene files are flat).
+fn find_key_line(source: &str, table: Option<&str>, key: &str) -> Option<usize> {
+    lines_in_tables(source)
+        .filter(|(_, _, header, _)| !header)
+        .find(|(_, l, _, current)| {
+            l.split_once('=')
+                .is_some_and(|(k, _)| k.trim() == key && table.is_none_or(|t| t == current))
+        })
+        .map(|(n, ..)| n)
 }
 
 fn unknown_key(message: &str) -> Option<String> {
@@ -396,42 +401,17 @@ fn is_header(source: &str, n: usize) -> bool {
 /// The dotted key written on line `n` (1-based): `table.key` for `key = ...`, the table's own
 /// name for a header; arrays of tables are indexed (`load.phases.1.duration_s`).
 fn key_at_line(source: &str, n: usize) -> Option<String> {
-    let mut current = String::new();
-    let mut counts: std::collections::HashMap<String, usize> = Default::default();
-    for (i, line) in source.lines().enumerate().take(n) {
-        let l = line.trim();
-        if let Some(h) = l.strip_prefix('[') {
-            let array = h.starts_with('[');
-            let name = h
-                .trim_start_matches('[')
-                .split(']')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string();
-            current = if array {
-                let k = counts.entry(name.clone()).or_insert(0);
-                *k += 1;
-                format!("{name}.{}", *k - 1)
-            } else {
-                name
-            };
-            if i + 1 == n {
-                return Some(current);
-            }
-            continue;
-        }
-        if i + 1 == n {
-            let (k, _) = l.split_once('=')?;
-            let k = k.trim().trim_matches('"');
-            return Some(if current.is_empty() {
-                k.to_string()
-            } else {
-                format!("{current}.{k}")
-            });
-        }
+    let (_, l, header, current) = lines_in_tables(source).nth(n.checked_sub(1)?)?;
+    if header {
+        return Some(current);
     }
-    None
+    let (k, _) = l.split_once('=')?;
+    let k = k.trim().trim_matches('"');
+    Some(if current.is_empty() {
+        k.to_string()
+    } else {
+        format!("{current}.{k}")
+    })
 }
 
 /// The range of a key whose rule is a plain [`limits::Limit`], to say with a type error.

@@ -429,6 +429,13 @@ pub struct RunSummary {
     pub cycle: Option<CycleSummary>,
 }
 
+impl RunSummary {
+    /// How many events of `kind` the run had.
+    pub fn count(&self, kind: EventKind) -> usize {
+        self.events.iter().filter(|e| e.kind == kind).count()
+    }
+}
+
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
