@@ -17,6 +17,7 @@ pub mod report;
 pub mod scene;
 pub mod sim;
 pub mod study;
+pub mod summary_paths;
 pub mod surrogate;
 pub mod sweep;
 pub mod units;

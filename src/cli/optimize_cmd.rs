@@ -14,6 +14,7 @@ use crate::optimize::{self, Evaluated, Outcome, Rng, Settings};
 use crate::report::RunReport;
 use crate::scene::Scenario;
 use crate::sim::{self, NullSink};
+use crate::summary_paths::{self, at_path, known_paths};
 
 /// `clutchsim optimize`.
 #[derive(Debug, Args)]
@@ -244,111 +245,6 @@ fn parse_tolerance(text: &str) -> anyhow::Result<(String, f64)> {
         return Err(bad());
     }
     Ok((key.trim().to_string(), p / 100.0))
-}
-
-/// A number at a dotted path of a JSON value (`true`/`false` count as 1/0); `None` where the
-/// path holds null or nothing.
-fn at_path(v: &serde_json::Value, path: &str) -> Option<f64> {
-    let mut cur = v;
-    for part in path.split('.') {
-        cur = match cur {
-            serde_json::Value::Object(m) => m.get(part)?,
-            serde_json::Value::Array(a) => a.get(part.parse::<usize>().ok()?)?,
-            _ => return None,
-        };
-    }
-    match cur {
-        serde_json::Value::Number(n) => n.as_f64(),
-        serde_json::Value::Bool(b) => Some(f64::from(u8::from(*b))),
-        _ => None,
-    }
-}
-
-/// Every numeric (or null, or boolean) leaf path of a summary, arrays' items left out, plus
-/// the optional shift and wear figures a design may lack.
-fn known_paths(v: &serde_json::Value) -> BTreeSet<String> {
-    fn walk(prefix: &str, v: &serde_json::Value, out: &mut BTreeSet<String>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (k, x) in m {
-                    let p = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    walk(&p, x, out);
-                }
-            }
-            serde_json::Value::Number(_) | serde_json::Value::Bool(_) | serde_json::Value::Null => {
-                out.insert(prefix.to_string());
-            }
-            _ => {}
-        }
-    }
-    let mut out = BTreeSet::new();
-    walk("", v, &mut out);
-    for unit in ["m_s2", "rad_s2"] {
-        for (name, stats) in [
-            ("lock_up_accel_step", &["count", "max_abs", "mean_abs"][..]),
-            (
-                "downshift_accel_step",
-                &["count", "max_abs", "mean_abs"][..],
-            ),
-            ("upshift_accel_dip", &["count", "max"][..]),
-        ] {
-            for s in stats {
-                out.insert(format!("shifts.{name}_{unit}.{s}"));
-            }
-        }
-    }
-    for d in ["upshift_duration_s", "downshift_duration_s"] {
-        for s in ["count", "mean", "max"] {
-            out.insert(format!("shifts.{d}.{s}"));
-        }
-    }
-    for p in [
-        "full_engagement.t_s",
-        "full_engagement.input_rpm",
-        "wear.life_km",
-        "wear.life_launches",
-    ] {
-        out.insert(p.to_string());
-    }
-    out
-}
-
-/// Levenshtein distance, for did-you-mean.
-fn distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != cb))
-                .min(row[j] + 1)
-                .min(row[j + 1] + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
-fn check_path(flag: &str, path: &str, known: &BTreeSet<String>) -> anyhow::Result<()> {
-    if known.contains(path) {
-        return Ok(());
-    }
-    let near = known
-        .iter()
-        .min_by_key(|k| distance(k, path))
-        .cloned()
-        .unwrap_or_default();
-    let sections: BTreeSet<&str> = known.iter().filter_map(|k| k.split('.').next()).collect();
-    Err(usage(format!(
-        "{flag} {path}: not a number of the run summary; did you mean {near}? (its numbers are under {}; `clutchsim run SCENE --summary-json -` lists them)",
-        sections.into_iter().collect::<Vec<_>>().join(", ")
-    )))
 }
 
 /// The value of `key` in the scene as given (the last --set, else the file), for a toleranced
@@ -704,10 +600,10 @@ fn build(args: &OptimizeArgs) -> anyhow::Result<Problem> {
         } else {
             "--minimize"
         };
-        check_path(flag, &o.path, &known)?;
+        summary_paths::check(flag, &o.path, &known).map_err(usage)?;
     }
     for r in &problem.requirements {
-        check_path("--require", &r.path, &known)?;
+        summary_paths::check("--require", &r.path, &known).map_err(usage)?;
     }
     Ok(problem)
 }
@@ -1229,27 +1125,6 @@ mod tests {
         );
         assert!(parse_tolerance("clutch.spring_preload_n=10").is_err());
         assert!(parse_tolerance("clutch.spring_preload_n=120%").is_err());
-    }
-
-    #[test]
-    fn paths_are_read_and_suggested() {
-        let v: serde_json::Value = serde_json::from_str(
-            r#"{"cycle": {"clutch_heat_j": 5.5, "lock_ups": 2}, "x": null, "ok": true}"#,
-        )
-        .expect("json");
-        assert_eq!(at_path(&v, "cycle.clutch_heat_j"), Some(5.5));
-        assert_eq!(at_path(&v, "cycle.lock_ups"), Some(2.0));
-        assert_eq!(at_path(&v, "ok"), Some(1.0));
-        assert_eq!(at_path(&v, "x"), None);
-        assert_eq!(at_path(&v, "cycle.nope"), None);
-        let known = known_paths(&v);
-        assert!(known.contains("x") && known.contains("shifts.upshift_accel_dip_m_s2.max"));
-        let e = check_path("--minimize", "cycle.clutch_heat", &known).expect_err("unknown");
-        assert!(
-            e.to_string().contains("did you mean cycle.clutch_heat_j?"),
-            "{e}"
-        );
-        assert_eq!(distance("kitten", "sitting"), 3);
     }
 
     /// Judged in the final box, the front of more evaluations never dominates less: the

@@ -126,6 +126,17 @@ fn read_sweep(path: &Path) -> anyhow::Result<(Vec<CsvLine>, Vec<u8>)> {
         .map_err(|_| UsageError(format!("{}: not UTF-8 text", path.display())))?;
     let lines = sweep::parse_csv(&path.display().to_string(), &text)
         .map_err(|e| UsageError(e.to_string()))?;
+    // The network's inputs are the design alone: a sweep that also varied the scene would
+    // teach it two answers for one input.
+    let keys = sweep::swept_keys(&text);
+    if !keys.is_empty() {
+        return Err(UsageError(format!(
+            "{}: the sweep also varies {}; the network learns (F_pre, m, geo_scale) on one scene, so sweep with --set instead of --param",
+            path.display(),
+            keys.join(", ")
+        ))
+        .into());
+    }
     Ok((lines, bytes))
 }
 

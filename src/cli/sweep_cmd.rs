@@ -21,15 +21,25 @@ pub struct SweepArgs {
     /// Scene whose drive and clutch the designs vary.
     #[arg(value_name = "SCENE.toml")]
     pub scene: PathBuf,
-    /// Nominal spring preloads, N: `start:stop:step` (inclusive) or a comma list.
-    #[arg(long)]
-    pub preload_n: String,
-    /// Shoe masses, kg: `start:stop:step` or a comma list.
-    #[arg(long)]
-    pub mass_kg: String,
+    /// Nominal spring preloads, N: `start:stop:step` (inclusive) or a comma list
+    /// [default: the scene's].
+    #[arg(long, allow_hyphen_values = true)]
+    pub preload_n: Option<String>,
+    /// Shoe masses, kg: `start:stop:step` or a comma list [default: the scene's].
+    #[arg(long, allow_hyphen_values = true)]
+    pub mass_kg: Option<String>,
     /// Geometry scales [default: the scene's].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub geo_scale: Option<String>,
+    /// Any numeric scene key and its values, `start:stop:step` or a comma list (repeatable):
+    /// load.vehicle_mass_kg=150:250:50. Each becomes a column after the design's; the grid is
+    /// every combination.
+    #[arg(long = "param", value_name = "KEY=A:B:STEP")]
+    pub params: Vec<String>,
+    /// A number of the run summary to add as a column, by its dotted --summary-json path
+    /// (repeatable): shifts.lock_up_accel_step_m_s2.max_abs.
+    #[arg(long = "column", value_name = "PATH")]
+    pub columns: Vec<String>,
     /// Configurations, e.g. A,B [default: the scene's].
     #[arg(long, alias = "configs", value_name = "A,B")]
     pub config: Option<String>,
@@ -137,32 +147,65 @@ fn parse_shard(text: &str) -> Result<(usize, usize), UsageError> {
     Ok((k, n))
 }
 
+/// The scene keys the shorthand flags stand for.
+const SHORTHANDS: [(&str, &str); 3] = [
+    ("clutch.spring_preload_n", "--preload-n"),
+    ("clutch.shoe_mass_kg", "--mass-kg"),
+    ("clutch.geo_scale", "--geo-scale"),
+];
+
+/// The `--param KEY=VALUES` of a sweep, as (key, values); a shorthand's key goes to its flag.
+fn parse_sweep_params(args: &SweepArgs) -> Result<Vec<(String, Vec<f64>)>, UsageError> {
+    let mut out: Vec<(String, Vec<f64>)> = Vec::new();
+    for p in &args.params {
+        let (key, values) = p.split_once('=').ok_or_else(|| {
+            UsageError(format!(
+                "--param {p:?}: expected KEY=A:B:STEP or KEY=V1,V2,..., e.g. load.vehicle_mass_kg=150:250:50"
+            ))
+        })?;
+        let key = key.trim();
+        if let Some((_, flag)) = SHORTHANDS.iter().find(|(k, _)| *k == key) {
+            return Err(UsageError(format!(
+                "--param {key}: sweep it with {flag} (the design's own axis)"
+            )));
+        }
+        if key == "gearbox.configuration" {
+            return Err(UsageError(
+                "--param gearbox.configuration: sweep it with --config A,B".into(),
+            ));
+        }
+        if out.iter().any(|(k, _)| k == key) {
+            return Err(UsageError(format!("--param {key}: given twice")));
+        }
+        out.push((
+            key.to_string(),
+            parse_values(values, &format!("--param {key}"))?,
+        ));
+    }
+    Ok(out)
+}
+
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let scene = args.set.load_warn(&args.scene, args.quiet)?;
-    let preloads = parse_values(&args.preload_n, "--preload-n")?;
-    let masses = parse_values(&args.mass_kg, "--mass-kg")?;
-    let scales = match &args.geo_scale {
-        Some(s) => parse_values(s, "--geo-scale")?,
-        None => vec![scene.system.clutch.params().geo_scale],
+    let own = crate::design::DesignPoint::of(scene.system.clutch.params(), scene.system.config);
+    let axis = |given: &Option<String>, flag: &str, own: f64| match given {
+        Some(s) => parse_values(s, flag),
+        None => Ok(vec![own]),
     };
+    let preloads = axis(&args.preload_n, "--preload-n", own.preload)?;
+    let masses = axis(&args.mass_kg, "--mass-kg", own.mass)?;
+    let scales = axis(&args.geo_scale, "--geo-scale", own.scale)?;
+    let params = parse_sweep_params(args)?;
+    if args.preload_n.is_none() && args.mass_kg.is_none() && params.is_empty() {
+        return Err(UsageError(
+            "give what to sweep: --preload-n, --mass-kg or --param KEY=A:B:STEP".into(),
+        )
+        .into());
+    }
     let configs = match &args.config {
         Some(c) => parse_configs(c)?,
         None => vec![scene.system.config],
     };
-    let grid = sweep::grid(&configs, &preloads, &masses, &scales);
-    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    let points = match shard {
-        Some((k, n)) => sweep::shard(&grid, k, n),
-        None => grid.clone(),
-    };
-    if let (Some((k, n)), true) = (shard, points.is_empty()) {
-        return Err(UsageError(format!(
-            "--shard {k}/{n}: shard {k} of {n} would be empty: the grid has {}, so use at most {} shards",
-            super::plural(grid.len() as u64, "design"),
-            grid.len()
-        ))
-        .into());
-    }
     // The flags' values obey the clutch's own rules for these keys, named by flag.
     for (flag, values, limit) in [
         ("--preload-n", &preloads, limits::SPRING_PRELOAD_N),
@@ -178,12 +221,69 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    // Validate every design before spending time on any.
-    for p in &points {
-        scene
-            .with_design(p)
-            .map_err(|e| UsageError(format!("{}: design {p}: {e}", args.scene.display())))?;
+    let designs = sweep::grid(&configs, &preloads, &masses, &scales);
+    let combos: usize = params.iter().map(|(_, v)| v.len()).product();
+    if designs.len().saturating_mul(combos) > 10_000_000 {
+        return Err(UsageError(format!(
+            "the grid would hold {} designs × {combos} scene variants: more than 10 million runs",
+            designs.len()
+        ))
+        .into());
     }
+    // One scene per combination of the swept keys, each checked like a --set of it.
+    let axes: Vec<Vec<f64>> = params.iter().map(|(_, v)| v.clone()).collect();
+    let variants = sweep::variants(&axes, |values| {
+        let mut set = args.set.set.clone();
+        set.extend(
+            params
+                .iter()
+                .zip(values)
+                .map(|((k, _), v)| format!("{k}={v}")),
+        );
+        crate::scene::Scenario::load(&args.scene, &set).map_err(|e| {
+            let e = e.to_string().replace(" (set with --set)", "");
+            UsageError(format!("--param: {e}"))
+        })
+    })?;
+    let extras = sweep::Extras {
+        keys: params.iter().map(|(k, _)| k.clone()).collect(),
+        columns: args.columns.clone(),
+    };
+    let grid = sweep::jobs(&designs, variants.len());
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let jobs = match shard {
+        Some((k, n)) => sweep::shard(&grid, k, n),
+        None => grid.clone(),
+    };
+    if let (Some((k, n)), true) = (shard, jobs.is_empty()) {
+        return Err(UsageError(format!(
+            "--shard {k}/{n}: shard {k} of {n} would be empty: the grid has {}, so use at most {} shards",
+            super::plural(grid.len() as u64, "design"),
+            grid.len()
+        ))
+        .into());
+    }
+    // Validate every design before spending time on any.
+    for j in &jobs {
+        let v = &variants[j.variant];
+        v.scene.with_design(&j.point).map_err(|e| {
+            let mut what = j.point.to_string();
+            for (k, x) in extras.keys.iter().zip(&v.values) {
+                what += &format!(", {k} = {}", fmt_num(*x));
+            }
+            UsageError(format!("{}: design {what}: {e}", args.scene.display()))
+        })?;
+    }
+    // The columns must be numbers of the summary: checked on the first design's.
+    if !extras.columns.is_empty() {
+        let first = jobs.first().unwrap_or(&grid[0]);
+        let v = &variants[first.variant];
+        let known = sweep::known_columns(&v.scene, &first.point)?;
+        for c in &extras.columns {
+            crate::summary_paths::check("--column", c, &known).map_err(UsageError)?;
+        }
+    }
+    let points = jobs;
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -198,7 +298,14 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     };
     let cancel = super::cancel::flag();
     let start = std::time::Instant::now();
-    let rows = sweep::run(&scene, &points, args.threads, &|| bar.inc(1), &cancel);
+    let rows = sweep::run_jobs(
+        &variants,
+        &extras.columns,
+        &points,
+        args.threads,
+        &|| bar.inc(1),
+        &cancel,
+    );
     bar.finish_and_clear();
     let rows = match rows {
         Err(SweepError::Interrupted) => return Err(Interrupted.into()),
@@ -211,14 +318,14 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(w) = sweep::open_balances(&rows) {
         eprintln!("warning: {w}");
     }
-    let csv = sweep::to_csv(&scene, &rows);
+    let csv = sweep::to_csv(&sweep::Layout::of(&scene, &extras), &rows);
     let mut wrote = vec![args.out.display().to_string()];
     match shard {
         Some((k, n)) => {
             // The sidecar says what this part is; an old one must not describe the new CSV.
             let meta_path = sweep::meta_path(&args.out);
             atomic::discard(&meta_path);
-            let grid_text = sweep::grid_text(&grid);
+            let grid_text = sweep::grid_text(&designs, &extras.keys, &axes);
             let overrides = scene.overrides.join("\n");
             let meta = sweep::ShardMeta {
                 format: sweep::SHARD_FORMAT.into(),
@@ -245,7 +352,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(rrd) = &args.save {
-        crate::viz::sweep_rec::save(rrd, &scene.title(), &rows)?;
+        crate::viz::sweep_rec::save(rrd, &scene.title(), &extras.keys, &rows)?;
         wrote.push(rrd.display().to_string());
     }
     if !args.quiet {

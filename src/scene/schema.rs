@@ -139,7 +139,7 @@ fn unknown(name: &str, value: &toml::Value, keys: &[Key], dotted: String) -> Vio
     let known: Vec<&str> = keys.iter().map(|(k, _)| *k).collect();
     let near = known
         .iter()
-        .map(|k| (edit_distance(name, k), *k))
+        .map(|k| (strsim::levenshtein(name, k), *k))
         .min()
         .filter(|(d, k)| *d <= 3.max(k.len() / 3))
         .map(|(_, k)| k);
@@ -167,22 +167,4 @@ fn shown(value: &toml::Value) -> String {
         toml::Value::Array(_) => "a list".into(),
         toml::Value::Table(_) => "a table".into(),
     }
-}
-
-/// Levenshtein distance, for the did-you-mean.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur.push(
-                (prev[j] + usize::from(ca != *cb))
-                    .min(prev[j + 1] + 1)
-                    .min(cur[j] + 1),
-            );
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }

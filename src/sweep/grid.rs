@@ -41,6 +41,6 @@ pub fn grid(
 
 /// The points of shard `k` of `n` (1-based): every n-th point starting at k − 1, which spreads
 /// cheap and expensive designs evenly.
-pub fn shard(points: &[DesignPoint], k: usize, n: usize) -> Vec<DesignPoint> {
-    points.iter().skip(k - 1).step_by(n).copied().collect()
+pub fn shard<T: Clone>(points: &[T], k: usize, n: usize) -> Vec<T> {
+    points.iter().skip(k - 1).step_by(n).cloned().collect()
 }

@@ -18,8 +18,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 pub use self::csv::{
-    CSV_HEADER, CYCLE_COLUMNS, CsvError, CsvLine, THERMAL_COLUMNS, csv_header, header_for, merge,
-    parse_csv, to_csv,
+    CSV_HEADER, CYCLE_COLUMNS, CsvError, CsvLine, Layout, THERMAL_COLUMNS, merge, parse_csv,
+    swept_keys, to_csv,
 };
 pub use crate::design::DesignPoint;
 pub use grid::{grid, shard};
@@ -30,11 +30,89 @@ use crate::report::RunReport;
 use crate::scene::Scenario;
 use crate::sim::{self, NullSink, SimError};
 
-/// What a design does.
+/// What a sweep varies besides the design point, and what it reports besides its own columns.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Extras {
+    /// Scene keys swept (`load.vehicle_mass_kg`), in the order given.
+    pub keys: Vec<String>,
+    /// Numbers of the run summary written as columns, by their dotted paths (`cycle.lock_ups`).
+    pub columns: Vec<String>,
+}
+
+/// One scene of a sweep over [`Extras::keys`]: the keys' values, and the scene they make.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    /// The swept keys' values, in [`Extras::keys`] order.
+    pub values: Vec<f64>,
+    /// The scene with those values set.
+    pub scene: Scenario,
+}
+
+/// One simulation of a sweep: a design point in one variant's scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Job {
+    /// Index into the sweep's variants.
+    pub variant: usize,
+    /// The design.
+    pub point: DesignPoint,
+}
+
+/// Every design point in every variant, in canonical order: the points' order, and within a
+/// point the variants' (which [`variants`] gives in ascending order of the keys' values).
+pub fn jobs(points: &[DesignPoint], variants: usize) -> Vec<Job> {
+    points
+        .iter()
+        .flat_map(|&point| (0..variants).map(move |variant| Job { variant, point }))
+        .collect()
+}
+
+/// The variants of a scene over swept keys: every combination of the axes' values (each axis
+/// sorted ascending, duplicates removed), the first key varying slowest. `make` builds the
+/// scene of one combination and says why it cannot.
+pub fn variants<E>(
+    axes: &[Vec<f64>],
+    mut make: impl FnMut(&[f64]) -> Result<Scenario, E>,
+) -> Result<Vec<Variant>, E> {
+    let axes: Vec<Vec<f64>> = axes
+        .iter()
+        .map(|a| {
+            let mut a = a.clone();
+            a.sort_by(f64::total_cmp);
+            a.dedup();
+            a
+        })
+        .collect();
+    let mut combos: Vec<Vec<f64>> = vec![Vec::new()];
+    for axis in &axes {
+        combos = combos
+            .iter()
+            .flat_map(|c| {
+                axis.iter().map(move |&v| {
+                    let mut c = c.clone();
+                    c.push(v);
+                    c
+                })
+            })
+            .collect();
+    }
+    combos
+        .into_iter()
+        .map(|values| {
+            let scene = make(&values)?;
+            Ok(Variant { values, scene })
+        })
+        .collect()
+}
+
+/// What a design does.
+#[derive(Debug, Clone, PartialEq)]
 pub struct SweepRow {
     /// The design.
     pub point: DesignPoint,
+    /// The swept scene keys' values ([`Extras::keys`]); empty without them.
+    pub values: Vec<f64>,
+    /// The requested summary numbers ([`Extras::columns`]); `None` where the run has none.
+    pub columns: Vec<Option<f64>>,
     /// Contact speed ω_e, rad/s.
     pub contact_speed: f64,
     /// First lock-up within the operating range: (time in s, input speed in rad/s).
@@ -79,6 +157,9 @@ pub struct ThermalColumns {
     pub interface_peak_c: f64,
     /// Wear volume of all linings, mm³.
     pub wear_mm3: f64,
+    /// Km of the cycle to the wear limit (drive cycles; `None` also where the lining does not
+    /// wear).
+    pub life_km: Option<f64>,
 }
 
 /// The drive-cycle figures of one design ([`CYCLE_COLUMNS`]). SI except where named.
@@ -88,6 +169,10 @@ pub struct CycleColumns {
     pub upshifts: usize,
     /// Downshifts.
     pub downshifts: usize,
+    /// Lock-ups (an upshift that completes).
+    pub lock_ups: usize,
+    /// Time more than the trace's tolerance off the trace, s.
+    pub time_missed_s: f64,
     /// Time slipping with the shoes on the drum, s.
     pub slip_time_s: f64,
     /// Clutch heat, J.
@@ -125,6 +210,17 @@ pub enum SweepError {
 
 /// Simulates one design.
 pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, SweepError> {
+    evaluate_with(scene, &[], &[], point)
+}
+
+/// Simulates one design in a variant's scene (`values` are its swept keys' values), with the
+/// summary numbers at `columns`.
+pub fn evaluate_with(
+    scene: &Scenario,
+    values: &[f64],
+    columns: &[String],
+    point: &DesignPoint,
+) -> Result<SweepRow, SweepError> {
     let sys = scene
         .with_design(point)
         .map_err(|source| SweepError::Design {
@@ -147,6 +243,8 @@ pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, Sweep
     let cycle = report.cycle.as_ref().map(|c| CycleColumns {
         upshifts: c.upshifts,
         downshifts: c.downshifts,
+        lock_ups: c.lock_ups,
+        time_missed_s: c.time_missed_s,
         slip_time_s: c.slip_time_s,
         clutch_heat_j: c.clutch_heat_j,
         speed_error_rms_km_h: c.speed_error_rms_km_h,
@@ -157,17 +255,50 @@ pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, Sweep
             shoe_peak_c: t.shoe_peak_c,
             interface_peak_c: t.interface_peak_c,
             wear_mm3: w.volume_mm3,
+            life_km: w.life_km,
         }),
         _ => None,
     };
+    let columns = if columns.is_empty() {
+        Vec::new()
+    } else {
+        let json = serde_json::to_value(&report).unwrap_or_default();
+        columns
+            .iter()
+            .map(|p| crate::summary_paths::at_path(&json, p))
+            .collect()
+    };
     Ok(SweepRow {
         point: *point,
+        values: values.to_vec(),
+        columns,
         contact_speed: sys.clutch.contact_speed(),
         full_engagement: summary.full_engagement,
         cycle,
         thermal,
         energy_residual: summary.energy.residual.abs() / summary.energy.scale().max(1e-300),
     })
+}
+
+/// The summary paths a design of `scene` reports (what `--column` may name), from one run.
+pub fn known_columns(
+    scene: &Scenario,
+    point: &DesignPoint,
+) -> Result<std::collections::BTreeSet<String>, SweepError> {
+    let sys = scene
+        .with_design(point)
+        .map_err(|source| SweepError::Design {
+            point: *point,
+            source,
+        })?;
+    let summary = sim::simulate(&sys, &scene.sim, &mut NullSink).map_err(|source| {
+        SweepError::Simulation {
+            point: *point,
+            source,
+        }
+    })?;
+    let json = serde_json::to_value(RunReport::of(scene, &sys, &summary)).unwrap_or_default();
+    Ok(crate::summary_paths::known_paths(&json))
 }
 
 /// Simulates all points on `threads` threads (0: all cores), in order. `progress` is called
@@ -179,17 +310,34 @@ pub fn run(
     progress: &(dyn Fn() + Sync),
     cancel: &AtomicBool,
 ) -> Result<Vec<SweepRow>, SweepError> {
+    let variants = [Variant {
+        values: Vec::new(),
+        scene: scene.clone(),
+    }];
+    run_jobs(&variants, &[], &jobs(points, 1), threads, progress, cancel)
+}
+
+/// Simulates every job in its variant's scene, with the summary numbers at `columns`, on
+/// `threads` threads (0: all cores), in order; `progress` and `cancel` as in [`run`].
+pub fn run_jobs(
+    variants: &[Variant],
+    columns: &[String],
+    jobs: &[Job],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+    cancel: &AtomicBool,
+) -> Result<Vec<SweepRow>, SweepError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     pool.install(|| {
-        points
-            .par_iter()
-            .map(|p| {
+        jobs.par_iter()
+            .map(|j| {
                 if cancel.load(Ordering::Relaxed) {
                     return Err(SweepError::Interrupted);
                 }
-                let row = evaluate(scene, p);
+                let v = &variants[j.variant];
+                let row = evaluate_with(&v.scene, &v.values, columns, &j.point);
                 progress();
                 row
             })

@@ -212,13 +212,13 @@ pub fn design(
         .iter()
         .filter(|r| f(r).is_finite())
         .min_by(|a, b| f(a).abs().total_cmp(&f(b).abs()))
-        .copied();
+        .cloned();
     let tol = 1e-7 * (range.1 - range.0);
     let mut roots: Vec<SweepRow> = Vec::new();
     let mut edge: Option<SweepRow> = None;
     for k in 0..DESIGN_SCAN {
         let (mut lo, mut hi) = (xs[k], xs[k + 1]);
-        let (mut lo_row, mut hi_row) = (scan[k], scan[k + 1]);
+        let (mut lo_row, mut hi_row) = (scan[k].clone(), scan[k + 1].clone());
         let below = |r: &SweepRow| f(r) < 0.0;
         if f(&lo_row) == 0.0 {
             roots.push(lo_row);
@@ -254,12 +254,12 @@ pub fn design(
         }
     }
     if f(&scan[DESIGN_SCAN]) == 0.0 {
-        roots.push(scan[DESIGN_SCAN]);
+        roots.push(scan[DESIGN_SCAN].clone());
     }
     let evaluations = evaluations.get();
-    if let Some((&row, others)) = roots.split_first() {
+    if let Some((row, others)) = roots.split_first() {
         return Ok(DesignResult {
-            row,
+            row: row.clone(),
             others: others.to_vec(),
             evaluations,
         });

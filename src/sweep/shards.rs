@@ -38,8 +38,9 @@ pub fn meta_path(csv: &std::path::Path) -> std::path::PathBuf {
     std::path::PathBuf::from(name)
 }
 
-/// The grid's canonical text (the axes after sorting and de-duplication, shortest numbers).
-pub fn grid_text(points: &[DesignPoint]) -> String {
+/// The grid's canonical text (the axes after sorting and de-duplication, shortest numbers),
+/// with the swept scene keys' axes after the design's.
+pub fn grid_text(points: &[DesignPoint], keys: &[String], axes: &[Vec<f64>]) -> String {
     let axis = |f: &dyn Fn(&DesignPoint) -> f64| {
         let mut v: Vec<f64> = points.iter().map(f).collect();
         v.sort_by(f64::total_cmp);
@@ -48,13 +49,21 @@ pub fn grid_text(points: &[DesignPoint]) -> String {
     };
     let mut configs: Vec<&str> = points.iter().map(|p| p.config.name()).collect();
     configs.dedup();
-    format!(
+    let mut text = format!(
         "config {}; spring_preload_n {}; shoe_mass_kg {}; geo_scale {}",
         configs.join(","),
         axis(&|p| p.preload),
         axis(&|p| p.mass),
         axis(&|p| p.scale)
-    )
+    );
+    for (k, a) in keys.iter().zip(axes) {
+        let mut a = a.clone();
+        a.sort_by(f64::total_cmp);
+        a.dedup();
+        let a: Vec<String> = a.iter().map(f64::to_string).collect();
+        text += &format!("; {k} {}", a.join(","));
+    }
+    text
 }
 
 /// Checks that `metas` (one per part, named) form one complete set of shards of one grid and

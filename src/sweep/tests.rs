@@ -45,15 +45,24 @@ fn shards_merge_to_the_single_process_file_byte_for_byte() {
         &[0.975, 1.0],
     );
     let never = AtomicBool::new(false);
-    let whole = to_csv(&scene, &run(&scene, &pts, 2, &|| {}, &never).expect("runs"));
+    let whole = to_csv(
+        &Layout::of(&scene, &Extras::default()),
+        &run(&scene, &pts, 2, &|| {}, &never).expect("runs"),
+    );
     let parts: Vec<(String, String)> = (1..=3)
         .map(|k| {
             let rows = run(&scene, &shard(&pts, k, 3), 1, &|| {}, &never).expect("runs");
-            (format!("part{k}"), to_csv(&scene, &rows))
+            (
+                format!("part{k}"),
+                to_csv(&Layout::of(&scene, &Extras::default()), &rows),
+            )
         })
         .collect();
     assert_eq!(merge(&parts).expect("merges"), whole);
-    let one_thread = to_csv(&scene, &run(&scene, &pts, 1, &|| {}, &never).expect("runs"));
+    let one_thread = to_csv(
+        &Layout::of(&scene, &Extras::default()),
+        &run(&scene, &pts, 1, &|| {}, &never).expect("runs"),
+    );
     assert_eq!(one_thread, whole);
     let dup = vec![parts[0].clone(), parts[0].clone()];
     assert!(merge(&dup).is_err());
@@ -115,7 +124,14 @@ fn contact_speed_column_is_the_clutch_model() {
     let row = evaluate(&scene, &p).expect("runs");
     let sys = scene.with_design(&p).expect("valid");
     assert_eq!(row.contact_speed, sys.clutch.contact_speed());
-    let line = parse_csv("x", &to_csv(&scene, &[row])).expect("parses");
+    let line = parse_csv(
+        "x",
+        &to_csv(
+            &Layout::of(&scene, &Extras::default()),
+            std::slice::from_ref(&row),
+        ),
+    )
+    .expect("parses");
     assert_eq!(
         line[0].full_engagement_rpm,
         row.full_engagement.map(|(_, w)| rad_s_to_rpm(w))
@@ -162,4 +178,120 @@ fn design_round_trips_through_a_sweep() {
     )
     .expect_err("too fast");
     assert!(err.to_string().contains("no preload"), "{err}");
+}
+
+/// A sweep over a scene key: one scene per value, in ascending order within each design;
+/// the key's column sits after the design's, a summary path's last; its shards merge into the
+/// whole, and a design given twice (key and all) is an error.
+#[test]
+fn a_sweep_over_a_scene_key_lays_out_reads_back_and_merges() {
+    let scene = scooter();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/scooter_config_a.toml");
+    let variants = variants(&[vec![250.0, 150.0, 150.0]], |v| {
+        Scenario::load(&path, &[format!("load.vehicle_mass_kg={}", v[0])])
+    })
+    .expect("valid");
+    assert_eq!(
+        variants
+            .iter()
+            .map(|v| v.values.clone())
+            .collect::<Vec<_>>(),
+        vec![vec![150.0], vec![250.0]]
+    );
+    let pts = grid(&[Configuration::A], &[135.0], &[0.08, 0.1], &[1.0]);
+    let jobs = jobs(&pts, variants.len());
+    assert_eq!(
+        jobs.iter()
+            .map(|j| (j.point.mass, j.variant))
+            .collect::<Vec<_>>(),
+        vec![(0.08, 0), (0.08, 1), (0.1, 0), (0.1, 1)]
+    );
+    let extras = Extras {
+        keys: vec!["load.vehicle_mass_kg".into()],
+        columns: vec!["energy_j.clutch_heat".into(), "nothing.here".into()],
+    };
+    let layout = Layout::of(&scene, &extras);
+    let header = layout.header();
+    assert!(
+        header.starts_with("config,spring_preload_n,shoe_mass_kg,geo_scale,load.vehicle_mass_kg,contact_speed_rad_s,"),
+        "{header}"
+    );
+    assert!(
+        header.ends_with(",wear_mm3,energy_j.clutch_heat,nothing.here"),
+        "{header}"
+    );
+    let never = AtomicBool::new(false);
+    let rows = run_jobs(&variants, &extras.columns, &jobs, 2, &|| {}, &never).expect("runs");
+    // A heavier scooter asks more of the clutch: more heat in the same launch.
+    let heat = |r: &SweepRow| r.columns[0].expect("a number");
+    assert!(heat(&rows[1]) > heat(&rows[0]), "{rows:?}");
+    assert_eq!(rows[0].columns[1], None);
+    let whole = to_csv(&layout, &rows);
+    let first_row = whole.lines().nth(1).expect("a row");
+    assert!(first_row.starts_with("A,135,0.08,1,150,"), "{first_row}");
+    assert!(
+        first_row.ends_with(','),
+        "the missing number is an empty cell: {first_row}"
+    );
+    let lines = parse_csv("whole", &whole).expect("reads");
+    assert_eq!(lines[1].values, vec![250.0]);
+    assert_eq!(swept_keys(&whole), vec!["load.vehicle_mass_kg".to_string()]);
+    let parts: Vec<(String, String)> = (1..=3)
+        .map(|k| {
+            let part = shard(&jobs, k, 3);
+            let rows =
+                run_jobs(&variants, &extras.columns, &part, 1, &|| {}, &never).expect("runs");
+            (format!("part{k}"), to_csv(&layout, &rows))
+        })
+        .collect();
+    assert_eq!(merge(&parts).expect("merges"), whole);
+    let e = merge(&[parts[0].clone(), parts[0].clone()]).expect_err("twice");
+    assert!(e.to_string().contains("load.vehicle_mass_kg = 150"), "{e}");
+}
+
+/// Every header this program wrote still reads, the new cycle columns included, and a file
+/// whose results do not start like one is refused.
+#[test]
+fn every_written_layout_reads_and_others_do_not() {
+    let d = "config,spring_preload_n,shoe_mass_kg,geo_scale";
+    let r = "contact_speed_rad_s,contact_speed_rpm,engaged,full_engagement_rpm,lockup_time_s";
+    let row = |extra: usize| {
+        let mut v = vec![
+            "B", "135", "0.1", "1", "300", "2864.8", "true", "4000", "2.5",
+        ];
+        v.extend(std::iter::repeat_n("1", extra));
+        v.join(",")
+    };
+    for (tail, extra) in [
+        (String::new(), 0),
+        (format!(",{THERMAL_COLUMNS}"), 4),
+        (
+            ",upshifts,downshifts,slip_time_s,clutch_heat_j,speed_error_rms_km_h".into(),
+            5,
+        ),
+        (format!(",{CYCLE_COLUMNS},{THERMAL_COLUMNS},life_km"), 12),
+    ] {
+        let text = format!("{d},{r}{tail}\n{}\n", row(extra));
+        let l = parse_csv("f", &text).unwrap_or_else(|e| panic!("{tail}: {e}"));
+        assert_eq!(l[0].full_engagement_rpm, Some(4000.0));
+    }
+    let cycle = Layout {
+        cycle: true,
+        thermal: true,
+        ..Layout::default()
+    };
+    assert!(cycle.header().ends_with("speed_error_rms_km_h,lock_ups,time_missed_s,drum_peak_c,shoe_peak_c,interface_peak_c,wear_mm3,life_km"));
+    for bad in [
+        format!("{r},{d}"),
+        format!("{d},x.y"),
+        format!("{d},contact_speed_rad_s,engaged"),
+    ] {
+        assert!(
+            matches!(
+                parse_csv("f", &format!("{bad}\n")),
+                Err(CsvError::Header { .. })
+            ),
+            "{bad}"
+        );
+    }
 }

@@ -373,14 +373,59 @@ pub fn colour_bar(
     Ok(())
 }
 
-/// Writes the sweep recording to `path` (complete or absent).
-pub fn save(path: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
+/// An axis as a person reads it: `22.5…675 N (30 values)`, or its one value.
+fn span(v: &[f64], unit: &str) -> String {
+    match v {
+        [] => String::new(),
+        [one] => format!("{}{unit}", fmt_num(*one)),
+        [lo, .., hi] => format!(
+            "{}…{}{unit} ({} values)",
+            fmt_num(*lo),
+            fmt_num(*hi),
+            v.len()
+        ),
+    }
+}
+
+/// Writes the sweep recording to `path` (complete or absent). With swept scene `keys`, the
+/// maps show the designs at the keys' first values, and the heading says so.
+pub fn save(path: &Path, title: &str, keys: &[String], rows: &[SweepRow]) -> anyhow::Result<()> {
+    let (rows, note) = match rows.first() {
+        Some(first) if !keys.is_empty() => {
+            let on: Vec<SweepRow> = rows
+                .iter()
+                .filter(|r| r.values == first.values)
+                .cloned()
+                .collect();
+            let at: Vec<String> = keys
+                .iter()
+                .enumerate()
+                .map(|(i, k)| {
+                    let all = unique(rows.iter().map(|r| r.values[i]).collect());
+                    format!("{k} = {} (of {})", fmt_num(first.values[i]), span(&all, ""))
+                })
+                .collect();
+            (
+                on,
+                format!(
+                    " The maps are at {}; the CSV holds every value.",
+                    at.join(", ")
+                ),
+            )
+        }
+        _ => (rows.to_vec(), String::new()),
+    };
     save_recording(path, &format!("sweep: {title}"), |rec| {
-        log_all(rec, title, rows)
+        log_all(rec, title, &rows, &note)
     })
 }
 
-fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
+fn log_all(
+    rec: &RecordingStream,
+    title: &str,
+    rows: &[SweepRow],
+    note: &str,
+) -> anyhow::Result<()> {
     let full: Vec<f64> = rows
         .iter()
         .filter_map(|r| r.full_engagement.map(|(_, w)| rad_s_to_rpm(w)))
@@ -468,16 +513,6 @@ fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Res
     let engaged = full.len();
     let preloads = unique(rows.iter().map(|r| r.point.preload).collect());
     let masses = unique(rows.iter().map(|r| r.point.mass).collect());
-    let span = |v: &[f64], unit: &str| match v {
-        [] => String::new(),
-        [one] => format!("{}{unit}", fmt_num(*one)),
-        [lo, .., hi] => format!(
-            "{}…{}{unit} ({} values)",
-            fmt_num(*lo),
-            fmt_num(*hi),
-            v.len()
-        ),
-    };
     let names: Vec<String> = configs.iter().map(|c| c.to_string()).collect();
     // The scene's title names its own configuration; the heading names the swept ones.
     let title = Configuration::ALL.iter().fold(title.to_string(), |t, c| {
@@ -489,7 +524,7 @@ fn log_all(rec: &RecordingStream, title: &str, rows: &[SweepRow]) -> anyhow::Res
             "## Sweep of {title}: configuration{} {}, preload {} × shoe mass {}{}\n\n\
              {} designs, {engaged} lock up within the operating range. One tab set per configuration: \
              full-engagement speed, the source's Figures 6 and 7 as lines, the same in 3D, contact speed{}. \
-             Maps at geometry scale {}; the speed colours span {:.0}…{:.0} rpm, shared by the configurations. \
+             Maps at geometry scale {}; the speed colours span {:.0}…{:.0} rpm, shared by the configurations.{note} \
              Black cells: no lock-up before the end of the operating range.\n",
             if names.len() > 1 { "s" } else { "" },
             names.join(" and "),

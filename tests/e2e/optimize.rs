@@ -235,8 +235,13 @@ fn bad_optimize_input_exits_2_and_writes_nothing() {
         v
     };
     refused(
-        &with(&["--minimize", "cycle.clutch_heat"]),
-        "--minimize cycle.clutch_heat: not a number of the run summary; did you mean",
+        &with(&["--minimize", "energy_j.clutch_hea"]),
+        "--minimize energy_j.clutch_hea: not a number of the run summary; did you mean energy_j.clutch_heat?",
+    );
+    // The paper's phases are not a drive cycle.
+    refused(
+        &with(&["--minimize", "cycle.clutch_heat_j"]),
+        "--minimize cycle.clutch_heat_j: this scene's run summary has no `cycle` numbers",
     );
     refused(
         &with(&[]),

@@ -389,28 +389,172 @@ fn a_sweep_over_a_cycle_adds_the_ride_columns() {
     assert_eq!(
         lines.next(),
         Some(
-            format!(
-                "{},{},{}",
-                clutchsim::sweep::CSV_HEADER,
-                clutchsim::sweep::CYCLE_COLUMNS,
-                clutchsim::sweep::THERMAL_COLUMNS
-            )
-            .as_str()
+            "config,spring_preload_n,shoe_mass_kg,geo_scale,contact_speed_rad_s,contact_speed_rpm,\
+             engaged,full_engagement_rpm,lockup_time_s,upshifts,downshifts,slip_time_s,\
+             clutch_heat_j,speed_error_rms_km_h,lock_ups,time_missed_s,drum_peak_c,shoe_peak_c,\
+             interface_peak_c,wear_mm3,life_km"
         )
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2, "2 preloads × the scene's configuration");
     for r in &rows {
-        assert_eq!(r.len(), 18);
+        assert_eq!(r.len(), 21);
         let upshifts: usize = r[9].parse().expect("count");
-        assert!(upshifts >= 1, "{r:?}");
+        let lock_ups: usize = r[14].parse().expect("count");
+        assert!(upshifts >= 1 && lock_ups <= upshifts, "{r:?}");
         // The thermal columns: peaks above a 25 °C ambient, the interface above the drum, the
         // drum the hotter node, some wear.
         let num = |k: usize| r[k].parse::<f64>().expect("number");
-        let (drum, shoe, interface, wear) = (num(14), num(15), num(16), num(17));
+        let (drum, shoe, interface, wear) = (num(16), num(17), num(18), num(19));
         assert!(
             interface > drum && drum > shoe && shoe > 25.0 && wear > 0.0,
             "{r:?}"
         );
+        // Part 1 is 4.07 km: the lining's life is that distance times the wear limit over the
+        // wear, far more than one ride.
+        assert!(num(15) >= 0.0 && num(20) > 1000.0, "{r:?}");
+    }
+}
+
+/// `--param` sweeps any scene key and `--column` adds any summary number: a row's figures are
+/// the ones `run --set` of its design gives, a cycle sweep has the default cycle columns, the
+/// shards of such a grid merge into the whole, and the network refuses to learn from it.
+#[test]
+fn a_sweep_over_any_key_reports_any_number_and_merges() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("wmtc_part1_config_b.toml");
+    let base = [
+        "sweep",
+        s.as_str(),
+        "--preload-n",
+        "135",
+        "--mass-kg",
+        "0.1",
+        "--param",
+        "load.vehicle_mass_kg=150,250",
+        "--column",
+        "shifts.lock_up_accel_step_m_s2.max_abs",
+        "-q",
+    ];
+    let mut whole = base.to_vec();
+    whole.extend(["--out", "whole.csv"]);
+    let o = clutchsim(dir.path(), &whole);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let csv = std::fs::read_to_string(dir.path().join("whole.csv")).expect("csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(header[4], "load.vehicle_mass_kg");
+    for c in ["lock_ups", "time_missed_s", "drum_peak_c", "life_km"] {
+        assert!(header.contains(&c), "{c}: {header:?}");
+    }
+    assert_eq!(
+        header.last(),
+        Some(&"shifts.lock_up_accel_step_m_s2.max_abs")
+    );
+    let heavy: Vec<&str> = lines.nth(1).expect("the 250 kg row").split(',').collect();
+    assert_eq!(heavy[4], "250");
+    let col = |name: &str| {
+        let k = header.iter().position(|h| *h == name).expect(name);
+        heavy[k].parse::<f64>().expect("a number")
+    };
+    let o = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            s.as_str(),
+            "--set",
+            "load.vehicle_mass_kg=250",
+            "--summary-json",
+            "run.json",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("run.json")).expect("json"))
+            .expect("parses");
+    assert_eq!(
+        col("lock_ups"),
+        run["cycle"]["lock_ups"].as_f64().expect("n")
+    );
+    assert_eq!(
+        col("clutch_heat_j"),
+        run["cycle"]["clutch_heat_j"].as_f64().expect("n")
+    );
+    assert_eq!(col("life_km"), run["wear"]["life_km"].as_f64().expect("n"));
+    assert_eq!(
+        col("shifts.lock_up_accel_step_m_s2.max_abs"),
+        run["shifts"]["lock_up_accel_step_m_s2"]["max_abs"]
+            .as_f64()
+            .expect("n")
+    );
+    for k in ["1/2", "2/2"] {
+        let out = format!("part{}.csv", &k[..1]);
+        let mut a = base.to_vec();
+        a.extend(["--out", out.as_str(), "--shard", k]);
+        let o = clutchsim(dir.path(), &a);
+        assert!(o.status.success(), "{:?}", text(&o));
+    }
+    let o = clutchsim(
+        dir.path(),
+        &["merge", "part2.csv", "part1.csv", "--out", "merged.csv"],
+    );
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("merged.csv")).expect("merged"),
+        csv
+    );
+    let o = clutchsim(
+        dir.path(),
+        &["train", "--sweep", "whole.csv", "--out", "m.safetensors"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(
+        text(&o).1.contains("also varies load.vehicle_mass_kg"),
+        "{:?}",
+        text(&o)
+    );
+    assert!(!dir.path().join("m.safetensors").exists());
+}
+
+/// Each refusal of `--param` and `--column` names the flag, the key or path and what is
+/// allowed, exits 2 and writes nothing.
+#[test]
+fn bad_params_and_columns_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    for (args, needle) in [
+        (
+            &["--param", "load.vehicle_mass=150:250:50"][..],
+            "load.vehicle_mass: unknown key `vehicle_mass` (did you mean `vehicle_mass_kg`?)",
+        ),
+        (
+            &["--param", "load.vehicle_mass_kg=0:200:100"][..],
+            "load.vehicle_mass_kg: 0 is out of range: allowed 10 <= vehicle_mass_kg <= 5000",
+        ),
+        (
+            &["--param", "clutch.shoe_mass_kg=0.1,0.2"][..],
+            "sweep it with --mass-kg",
+        ),
+        (
+            &["--param", "load.vehicle_mass_kg"][..],
+            "expected KEY=A:B:STEP",
+        ),
+        (
+            &["--mass-kg", "0.1", "--column", "wear.volume_mm"][..],
+            "--column wear.volume_mm: not a number of the run summary; did you mean wear.volume_mm3?",
+        ),
+        (
+            &["--mass-kg", "0.1", "--column", "cycle.lock_ups"][..],
+            "this scene's run summary has no `cycle` numbers",
+        ),
+        (&[][..], "give what to sweep"),
+    ] {
+        let mut a = vec!["sweep", s.as_str(), "--out", "x.csv"];
+        a.extend(args);
+        let o = clutchsim(dir.path(), &a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {:?}", text(&o));
+        assert!(text(&o).1.contains(needle), "{args:?}: {:?}", text(&o));
+        assert!(!dir.path().join("x.csv").exists());
     }
 }
