@@ -617,18 +617,11 @@ fn run_search(problem: &Problem, args: &OptimizeArgs) -> anyhow::Result<Option<S
         .num_threads(args.threads)
         .build()?;
     let cancel = super::cancel::flag();
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::new(args.budget as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} designs, {per_sec}, eta {eta} {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    };
+    let bar = super::out::progress_bar(
+        args.quiet,
+        args.budget as u64,
+        "{bar:40} {pos}/{len} designs, {per_sec}, eta {eta} {msg}",
+    );
     let mut results: Vec<DesignResult> = Vec::new();
     let mut history: Vec<(usize, f64)> = Vec::new();
     let two = problem.objectives.len() == 2;

@@ -237,14 +237,10 @@ pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     cfg.validate().map_err(|e| UsageError(e.to_string()))?;
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(cfg.epochs as u64)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} epoch {pos}/{len} loss {msg} eta {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = super::out::progress_bar(
+        args.quiet,
+        cfg.epochs as u64,
+        "{bar:40} epoch {pos}/{len} loss {msg} eta {eta}",
     );
     let start = std::time::Instant::now();
     let outcome = surrogate::train(&samples, &cfg, &mut |_, loss| {

@@ -185,8 +185,18 @@ fn parse_sweep_params(args: &SweepArgs) -> Result<Vec<(String, Vec<f64>)>, Usage
     Ok(out)
 }
 
-pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
-    let scene = args.set.load_warn(&args.scene, args.quiet)?;
+/// What a sweep command runs: the design grid, the swept keys' axes and the scene of each of
+/// their combinations, and every job in canonical order.
+struct Plan {
+    designs: Vec<crate::design::DesignPoint>,
+    axes: Vec<Vec<f64>>,
+    variants: Vec<sweep::Variant>,
+    extras: sweep::Extras,
+    grid: Vec<sweep::Job>,
+}
+
+/// The sweep's grid from its flags, every value checked against its key's range.
+fn plan(args: &SweepArgs, scene: &crate::scene::Scenario) -> anyhow::Result<Plan> {
     let own = crate::design::DesignPoint::of(scene.system.clutch.params(), scene.system.config);
     let axis = |given: &Option<String>, flag: &str, own: f64| match given {
         Some(s) => parse_values(s, flag),
@@ -250,82 +260,56 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         columns: args.columns.clone(),
     };
     let grid = sweep::jobs(&designs, variants.len());
-    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    let jobs = match shard {
-        Some((k, n)) => sweep::shard(&grid, k, n),
-        None => grid.clone(),
-    };
-    if let (Some((k, n)), true) = (shard, jobs.is_empty()) {
-        return Err(UsageError(format!(
-            "--shard {k}/{n}: shard {k} of {n} would be empty: the grid has {}, so use at most {} shards",
-            super::plural(grid.len() as u64, "design"),
-            grid.len()
-        ))
-        .into());
-    }
-    // Validate every design before spending time on any.
-    for j in &jobs {
-        let v = &variants[j.variant];
+    Ok(Plan {
+        designs,
+        axes,
+        variants,
+        extras,
+        grid,
+    })
+}
+
+/// Checks every job's design and the requested columns before any time is spent.
+fn check_jobs(args: &SweepArgs, plan: &Plan, jobs: &[sweep::Job]) -> anyhow::Result<()> {
+    for j in jobs {
+        let v = &plan.variants[j.variant];
         v.scene.with_design(&j.point).map_err(|e| {
             let mut what = j.point.to_string();
-            for (k, x) in extras.keys.iter().zip(&v.values) {
+            for (k, x) in plan.extras.keys.iter().zip(&v.values) {
                 what += &format!(", {k} = {}", fmt_num(*x));
             }
             UsageError(format!("{}: design {what}: {e}", args.scene.display()))
         })?;
     }
     // The columns must be numbers of the summary: checked on the first design's.
-    if !extras.columns.is_empty() {
-        let first = jobs.first().unwrap_or(&grid[0]);
-        let v = &variants[first.variant];
+    if !plan.extras.columns.is_empty() {
+        let first = jobs.first().unwrap_or(&plan.grid[0]);
+        let v = &plan.variants[first.variant];
         let known = sweep::known_columns(&v.scene, &first.point)?;
-        for c in &extras.columns {
+        for c in &plan.extras.columns {
             crate::summary_paths::check("--column", c, &known).map_err(UsageError)?;
         }
     }
-    let points = jobs;
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::new(points.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} designs, {per_sec}, eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    };
-    let cancel = super::cancel::flag();
-    let start = std::time::Instant::now();
-    let rows = sweep::run_jobs(
-        &variants,
-        &extras.columns,
-        &points,
-        args.threads,
-        &|| bar.inc(1),
-        &cancel,
-    );
-    bar.finish_and_clear();
-    let rows = match rows {
-        Err(SweepError::Interrupted) => return Err(Interrupted.into()),
-        other => other?,
-    };
-    if cancel.load(std::sync::atomic::Ordering::Relaxed) {
-        return Err(Interrupted.into());
-    }
-    let wall = start.elapsed().as_secs_f64();
-    if let Some(w) = sweep::open_balances(&rows) {
-        eprintln!("warning: {w}");
-    }
-    let csv = sweep::to_csv(&sweep::Layout::of(&scene, &extras), &rows);
+    Ok(())
+}
+
+/// Writes the CSV (with its shard sidecar, or removing a stale one) and the recording; says
+/// what it wrote.
+fn write_sweep(
+    args: &SweepArgs,
+    scene: &crate::scene::Scenario,
+    plan: &Plan,
+    shard: Option<(usize, usize)>,
+    rows: &[sweep::SweepRow],
+) -> anyhow::Result<Vec<String>> {
+    let csv = sweep::to_csv(&sweep::Layout::of(scene, &plan.extras), rows);
     let mut wrote = vec![args.out.display().to_string()];
     match shard {
         Some((k, n)) => {
             // The sidecar says what this part is; an old one must not describe the new CSV.
             let meta_path = sweep::meta_path(&args.out);
             atomic::discard(&meta_path);
-            let grid_text = sweep::grid_text(&designs, &extras.keys, &axes);
+            let grid_text = sweep::grid_text(&plan.designs, &plan.extras.keys, &plan.axes);
             let overrides = scene.overrides.join("\n");
             let meta = sweep::ShardMeta {
                 format: sweep::SHARD_FORMAT.into(),
@@ -333,7 +317,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 shards: n,
                 rows: rows.len(),
                 csv_sha256: crate::surrogate::sha256_hex(csv.as_bytes()),
-                grid_designs: grid.len(),
+                grid_designs: plan.grid.len(),
                 grid_sha256: crate::surrogate::sha256_hex(grid_text.as_bytes()),
                 grid: grid_text,
                 scene: scene.title(),
@@ -352,9 +336,57 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(rrd) = &args.save {
-        crate::viz::sweep_rec::save(rrd, &scene.title(), &extras.keys, &rows)?;
+        crate::viz::sweep_rec::save(rrd, &scene.title(), &plan.extras.keys, rows)?;
         wrote.push(rrd.display().to_string());
     }
+    Ok(wrote)
+}
+
+pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    let scene = args.set.load_warn(&args.scene, args.quiet)?;
+    let plan = plan(args, &scene)?;
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let jobs = match shard {
+        Some((k, n)) => sweep::shard(&plan.grid, k, n),
+        None => plan.grid.clone(),
+    };
+    if let (Some((k, n)), true) = (shard, jobs.is_empty()) {
+        return Err(UsageError(format!(
+            "--shard {k}/{n}: shard {k} of {n} would be empty: the grid has {}, so use at most {} shards",
+            super::plural(plan.grid.len() as u64, "design"),
+            plan.grid.len()
+        ))
+        .into());
+    }
+    check_jobs(args, &plan, &jobs)?;
+    let bar = super::out::progress_bar(
+        args.quiet,
+        jobs.len() as u64,
+        "{bar:40} {pos}/{len} designs, {per_sec}, eta {eta}",
+    );
+    let cancel = super::cancel::flag();
+    let start = std::time::Instant::now();
+    let rows = sweep::run_jobs(
+        &plan.variants,
+        &plan.extras.columns,
+        &jobs,
+        args.threads,
+        &|| bar.inc(1),
+        &cancel,
+    );
+    bar.finish_and_clear();
+    let rows = match rows {
+        Err(SweepError::Interrupted) => return Err(Interrupted.into()),
+        other => other?,
+    };
+    if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(Interrupted.into());
+    }
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(w) = sweep::open_balances(&rows) {
+        eprintln!("warning: {w}");
+    }
+    let wrote = write_sweep(args, &scene, &plan, shard, &rows)?;
     if !args.quiet {
         let locked = rows.iter().filter(|r| r.full_engagement.is_some()).count();
         outln!(
@@ -459,14 +491,9 @@ pub fn run_merge(args: &MergeArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
-    let scene = args.set.load_warn(&args.scene, args.quiet)?;
-    let config: Configuration = match &args.config {
-        Some(c) => c
-            .parse()
-            .map_err(|m: String| UsageError(format!("--config: {m}")))?,
-        None => scene.system.config,
-    };
+/// The input speed a design search aims at: `--target-rpm`, or `--target-km-h` through the
+/// second gear on a scene with a vehicle.
+fn target_rpm(args: &DesignArgs, scene: &crate::scene::Scenario) -> anyhow::Result<f64> {
     let target_rpm = match (args.target_rpm, args.target_km_h) {
         (Some(rpm), _) => rpm,
         (None, Some(v)) => {
@@ -491,51 +518,17 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
     if !(target_rpm > 0.0 && target_rpm.is_finite()) {
         return Err(UsageError(format!("--target-rpm {target_rpm}: must be > 0")).into());
     }
-    let (unknown, range) = match (args.mass_kg, args.preload_n) {
-        (Some(m), None) => (
-            Unknown::Preload { mass: m },
-            range_or(&args.range, study::PRELOAD_RANGE_N),
-        ),
-        (None, Some(f)) => (
-            Unknown::Mass { preload: f },
-            range_or(&args.range, study::MASS_RANGE_KG),
-        ),
-        _ => return Err(UsageError("give exactly one of --mass-kg and --preload-n".into()).into()),
-    };
-    if !(range[0] > 0.0 && range[1] > range[0]) {
-        return Err(UsageError(format!("--range {:?}: needs 0 < low < high", range)).into());
-    }
-    let result = match sweep::design(&scene, config, unknown, target_rpm, (range[0], range[1])) {
-        Ok(r) => r,
-        Err(DesignError::Unreachable(reason)) => {
-            // An answer, not bad input: said on standard output, with its own exit code.
-            // The answer is exit code 3 whether or not standard output is still there.
-            let said = if args.json {
-                let v = serde_json::json!({
-                    "found": false,
-                    "config": config.name(),
-                    "target_rpm": target_rpm,
-                    "unknown": match unknown {
-                        Unknown::Preload { .. } => "spring_preload_n",
-                        Unknown::Mass { .. } => "shoe_mass_kg",
-                    },
-                    "range": range,
-                    "reason": reason,
-                });
-                super::out::line(format_args!("{v}"))
-            } else {
-                super::out::line(format_args!("configuration {config}: {reason}"))
-            };
-            if let Err(e) = said
-                && !super::out::is_broken_pipe(&e)
-            {
-                return Err(e);
-            }
-            return Err(super::NoDesign.into());
-        }
-        Err(e) => return Err(e).context("design search failed"),
-    };
-    let row = result.row;
+    Ok(target_rpm)
+}
+
+/// The design found, as JSON or a sentence, with any other roots.
+fn print_design(
+    args: &DesignArgs,
+    config: Configuration,
+    target_rpm: f64,
+    result: &sweep::DesignResult,
+) -> anyhow::Result<()> {
+    let row = &result.row;
     let (t, w) = row
         .full_engagement
         .context("the design found does not engage")?;
@@ -583,6 +576,62 @@ pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+pub fn run_design(args: &DesignArgs) -> anyhow::Result<()> {
+    let scene = args.set.load_warn(&args.scene, args.quiet)?;
+    let config: Configuration = match &args.config {
+        Some(c) => c
+            .parse()
+            .map_err(|m: String| UsageError(format!("--config: {m}")))?,
+        None => scene.system.config,
+    };
+    let target_rpm = target_rpm(args, &scene)?;
+    let (unknown, range) = match (args.mass_kg, args.preload_n) {
+        (Some(m), None) => (
+            Unknown::Preload { mass: m },
+            range_or(&args.range, study::PRELOAD_RANGE_N),
+        ),
+        (None, Some(f)) => (
+            Unknown::Mass { preload: f },
+            range_or(&args.range, study::MASS_RANGE_KG),
+        ),
+        _ => return Err(UsageError("give exactly one of --mass-kg and --preload-n".into()).into()),
+    };
+    if !(range[0] > 0.0 && range[1] > range[0]) {
+        return Err(UsageError(format!("--range {:?}: needs 0 < low < high", range)).into());
+    }
+    let result = match sweep::design(&scene, config, unknown, target_rpm, (range[0], range[1])) {
+        Ok(r) => r,
+        Err(DesignError::Unreachable(reason)) => {
+            // An answer, not bad input: said on standard output, with its own exit code.
+            // The answer is exit code 3 whether or not standard output is still there.
+            let said = if args.json {
+                let v = serde_json::json!({
+                    "found": false,
+                    "config": config.name(),
+                    "target_rpm": target_rpm,
+                    "unknown": match unknown {
+                        Unknown::Preload { .. } => "spring_preload_n",
+                        Unknown::Mass { .. } => "shoe_mass_kg",
+                    },
+                    "range": range,
+                    "reason": reason,
+                });
+                super::out::line(format_args!("{v}"))
+            } else {
+                super::out::line(format_args!("configuration {config}: {reason}"))
+            };
+            if let Err(e) = said
+                && !super::out::is_broken_pipe(&e)
+            {
+                return Err(e);
+            }
+            return Err(super::NoDesign.into());
+        }
+        Err(e) => return Err(e).context("design search failed"),
+    };
+    print_design(args, config, target_rpm, &result)
 }
 
 /// `x` rounded to `decimals` places (for display).

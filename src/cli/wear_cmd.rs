@@ -79,18 +79,11 @@ pub fn run(args: &WearStudyArgs) -> anyhow::Result<()> {
         return Err(UsageError("--runs must be at least 1".into()).into());
     }
     let cancel = super::cancel::flag();
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::new(args.runs as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} runs, {per_sec}, eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    };
+    let bar = super::out::progress_bar(
+        args.quiet,
+        args.runs as u64,
+        "{bar:40} {pos}/{len} runs, {per_sec}, eta {eta}",
+    );
     let study = wear_study::study(&scene, args.runs, &mut |_| {
         bar.inc(1);
         !cancel.load(std::sync::atomic::Ordering::Relaxed)

@@ -368,17 +368,17 @@ impl LinkageGeometry {
         let alpha = checked_acos(cos_alpha).ok_or_else(|| {
             ClutchError::Geometry(format!(
                 "the linkage triangle pin A, pin B, anchor S2 cannot close: |AB| = {:.3} mm, L_B = {:.3} mm, |A S2| = {:.3} mm",
-                ab * 1e3,
-                l_b * 1e3,
-                a_s2 * 1e3
+                m_to_mm(ab),
+                m_to_mm(l_b),
+                m_to_mm(a_s2)
             ))
         })?;
         let beta = checked_acos(cos_beta).ok_or_else(|| {
             ClutchError::Geometry(format!(
                 "the spring triangle pin A, anchor S1, anchor S2 cannot close: L_A = {:.3} mm, |A S2| = {:.3} mm, L0 = {:.3} mm",
-                l_a * 1e3,
-                a_s2 * 1e3,
-                l0 * 1e3
+                m_to_mm(l_a),
+                m_to_mm(a_s2),
+                m_to_mm(l0)
             ))
         })?;
         let gamma = checked_asin(l_b * alpha.sin() / a_s2).ok_or_else(|| {
@@ -433,6 +433,191 @@ pub fn shoe_integrals(
     (i_n, i_f, theta1.cos() - theta2.cos())
 }
 
+/// The shoe's rotation about its pin from rest to drum contact, rad: the toe point P at θ2
+/// moves from ρ0 to ρ1 (`a` is the scaled pin radius).
+fn contact_rotation(p: &ClutchParams, a: f64, theta2: f64) -> Result<f64, ClutchError> {
+    let g = p.geo_scale;
+    let rho0 = (p.drum_radius - p.body_clearance) * g;
+    let rho1 = rho0 + p.lining_gap * g;
+    let e = (a * a + rho0 * rho0 - 2.0 * a * rho0 * theta2.cos()).sqrt();
+    match (
+        checked_acos((a * a + e * e - rho1 * rho1) / (2.0 * a * e)),
+        checked_asin(rho0 * theta2.sin() / e),
+    ) {
+        (Some(x), Some(y)) if x - y >= 0.0 => Ok(x - y),
+        _ => Err(ClutchError::Geometry(format!(
+            "the toe cannot reach the drum by swinging about its pin (pin at {:.3} mm, toe at {:.3} mm, drum lining at {:.3} mm)",
+            m_to_mm(a),
+            m_to_mm(rho0),
+            m_to_mm(rho1)
+        ))),
+    }
+}
+
+/// The spring's linkage geometry (when the scene gives one) and its extension at contact, m.
+fn spring_at_contact(
+    p: &ClutchParams,
+    a: f64,
+    contact_rotation: f64,
+) -> Result<(Option<LinkageGeometry>, f64), ClutchError> {
+    let g = p.geo_scale;
+    Ok(match p.spring_extension {
+        SpringExtension::Linkage(link) => {
+            let ab = 2.0 * a * (PI / p.shoes as f64).sin();
+            let link = if p.corrections.scaled_linkage {
+                Linkage {
+                    own_anchor: link.own_anchor * g,
+                    neighbour_anchor: link.neighbour_anchor * g,
+                    pin_to_neighbour_anchor: link.pin_to_neighbour_anchor * g,
+                    rest_length: link.rest_length * g,
+                }
+            } else {
+                check_unscaled_linkage(&link, p, ab)?;
+                link
+            };
+            let geo = LinkageGeometry::new(&link, ab)?;
+            // The linkage must reproduce its own rest length at φ = 0; a triangle closed on
+            // the wrong side (another branch of asin) would not.
+            let l_rest = geo.length(0.0);
+            if (l_rest - geo.rest_length).abs() > 1e-6 * geo.rest_length {
+                return Err(ClutchError::Geometry(format!(
+                    "the linkage gives a rest length of {:.4} mm, not rest_length_mm = {:.4} mm: check the four linkage lengths",
+                    m_to_mm(l_rest),
+                    m_to_mm(geo.rest_length)
+                )));
+            }
+            let ext = geo.length(contact_rotation) - geo.rest_length;
+            (Some(geo), ext)
+        }
+        SpringExtension::AtContact(ext) => (None, ext * g),
+    })
+}
+
+/// The lining's angles: the start in range, the end beyond it and in range.
+fn check_lining_angles(p: &ClutchParams) -> Result<(), ClutchError> {
+    let (start, end) = (rad_to_deg(p.lining_start), rad_to_deg(p.lining_end));
+    limits::LINING_START_DEG.check(start)?;
+    if !(end.is_finite() && end <= limits::LINING_END_MAX_DEG) {
+        return Err(ClutchError::OutOfRange {
+            name: "lining_end_deg",
+            value: end,
+            allowed: format!(
+                "lining_start_deg < lining_end_deg <= {}",
+                limits::LINING_END_MAX_DEG
+            ),
+        });
+    }
+    if p.lining_end <= p.lining_start {
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "lining_end_deg",
+                    end,
+                    format!("above lining_start_deg = {}", fmt_num(start)),
+                ),
+                (
+                    "lining_start_deg",
+                    start,
+                    format!("below lining_end_deg = {}", fmt_num(end)),
+                ),
+            ],
+        });
+    }
+    Ok(())
+}
+
+/// The static friction coefficient: in range and at least the dynamic one.
+fn check_mu_static(p: &ClutchParams) -> Result<(), ClutchError> {
+    if !(p.mu_static.is_finite() && p.mu_static <= limits::MU_MAX) {
+        return Err(ClutchError::OutOfRange {
+            name: "mu_static",
+            value: p.mu_static,
+            allowed: format!("mu_dynamic <= mu_static <= {}", limits::MU_MAX),
+        });
+    }
+    if p.mu_static < p.mu_dynamic {
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "mu_static",
+                    p.mu_static,
+                    format!("at least mu_dynamic = {}", fmt_num(p.mu_dynamic)),
+                ),
+                (
+                    "mu_dynamic",
+                    p.mu_dynamic,
+                    format!("at most mu_static = {}", fmt_num(p.mu_static)),
+                ),
+            ],
+        });
+    }
+    Ok(())
+}
+
+/// The radial clearances: the lining gap inside the body clearance, the body clearance inside
+/// the drum beyond the pin.
+fn check_clearances(p: &ClutchParams) -> Result<(), ClutchError> {
+    let (r, a, x, gap) = (
+        m_to_mm(p.drum_radius),
+        m_to_mm(p.pin_radius),
+        m_to_mm(p.body_clearance),
+        m_to_mm(p.lining_gap),
+    );
+    if p.lining_gap >= p.body_clearance {
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "lining_gap_mm",
+                    gap,
+                    format!(">= 0 and smaller than body_clearance_mm = {}", fmt_num(x)),
+                ),
+                (
+                    "body_clearance_mm",
+                    x,
+                    format!("larger than lining_gap_mm = {}", fmt_num(gap)),
+                ),
+            ],
+        });
+    }
+    if p.body_clearance >= p.drum_radius - p.pin_radius {
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "body_clearance_mm",
+                    x,
+                    format!(
+                        "smaller than drum_radius_mm − pin_radius_mm = {} − {} = {}",
+                        fmt_num(r),
+                        fmt_num(a),
+                        fmt_num(r - a)
+                    ),
+                ),
+                (
+                    "drum_radius_mm",
+                    r,
+                    format!(
+                        "larger than pin_radius_mm + body_clearance_mm = {} + {} = {}",
+                        fmt_num(a),
+                        fmt_num(x),
+                        fmt_num(a + x)
+                    ),
+                ),
+                (
+                    "pin_radius_mm",
+                    a,
+                    format!(
+                        "smaller than drum_radius_mm − body_clearance_mm = {} − {} = {}",
+                        fmt_num(r),
+                        fmt_num(x),
+                        fmt_num(r - x)
+                    ),
+                ),
+            ],
+        });
+    }
+    Ok(())
+}
+
 impl Clutch {
     /// Validates the parameters and derives the clutch's characteristic quantities.
     pub fn new(params: ClutchParams) -> Result<Self, ClutchError> {
@@ -463,24 +648,7 @@ impl Clutch {
             });
         }
 
-        // Shoe rotation from rest to contact: toe point P at θ2 moves from ρ0 to ρ1.
-        let rho0 = (p.drum_radius - p.body_clearance) * g;
-        let rho1 = rho0 + p.lining_gap * g;
-        let e = (a * a + rho0 * rho0 - 2.0 * a * rho0 * theta2.cos()).sqrt();
-        let contact_rotation = match (
-            checked_acos((a * a + e * e - rho1 * rho1) / (2.0 * a * e)),
-            checked_asin(rho0 * theta2.sin() / e),
-        ) {
-            (Some(x), Some(y)) if x - y >= 0.0 => x - y,
-            _ => {
-                return Err(ClutchError::Geometry(format!(
-                    "the toe cannot reach the drum by swinging about its pin (pin at {:.3} mm, toe at {:.3} mm, drum lining at {:.3} mm)",
-                    a * 1e3,
-                    rho0 * 1e3,
-                    rho1 * 1e3
-                )));
-            }
-        };
+        let contact_rotation = contact_rotation(p, a, theta2)?;
 
         let spring_arm = if p.corrections.virtual_work_spring_arm {
             p.spring_arm_own - p.spring_arm_neighbour
@@ -498,36 +666,7 @@ impl Clutch {
             .unwrap_or(p.spring_preload / p.spring_pre_extension);
         let preload = p.spring_preload * g;
 
-        let (linkage, extension_at_contact) = match p.spring_extension {
-            SpringExtension::Linkage(link) => {
-                let ab = 2.0 * a * (PI / p.shoes as f64).sin();
-                let link = if p.corrections.scaled_linkage {
-                    Linkage {
-                        own_anchor: link.own_anchor * g,
-                        neighbour_anchor: link.neighbour_anchor * g,
-                        pin_to_neighbour_anchor: link.pin_to_neighbour_anchor * g,
-                        rest_length: link.rest_length * g,
-                    }
-                } else {
-                    check_unscaled_linkage(&link, p, ab)?;
-                    link
-                };
-                let geo = LinkageGeometry::new(&link, ab)?;
-                // The linkage must reproduce its own rest length at φ = 0; a triangle closed on
-                // the wrong side (another branch of asin) would not.
-                let l_rest = geo.length(0.0);
-                if (l_rest - geo.rest_length).abs() > 1e-6 * geo.rest_length {
-                    return Err(ClutchError::Geometry(format!(
-                        "the linkage gives a rest length of {:.4} mm, not rest_length_mm = {:.4} mm: check the four linkage lengths",
-                        l_rest * 1e3,
-                        geo.rest_length * 1e3
-                    )));
-                }
-                let ext = geo.length(contact_rotation) - geo.rest_length;
-                (Some(geo), ext)
-            }
-            SpringExtension::AtContact(ext) => (None, ext * g),
-        };
+        let (linkage, extension_at_contact) = spring_at_contact(p, a, contact_rotation)?;
         let spring_force_at_contact = preload + rate * extension_at_contact;
         let m_c = p.shoe_mass * p.shoe_cm_radius * g * p.centrifugal_arm * g;
         let rubber = p.rubber_block_force * g * p.rubber_block_arm * g;
@@ -576,34 +715,7 @@ impl Clutch {
         limits::SHOES.check(p.shoes as f64)?;
         limits::SHOE_MASS_KG.check(p.shoe_mass)?;
         length("lining_width_mm").check(m_to_mm(p.lining_width))?;
-        let (start, end) = (rad_to_deg(p.lining_start), rad_to_deg(p.lining_end));
-        limits::LINING_START_DEG.check(start)?;
-        if !(end.is_finite() && end <= limits::LINING_END_MAX_DEG) {
-            return Err(ClutchError::OutOfRange {
-                name: "lining_end_deg",
-                value: end,
-                allowed: format!(
-                    "lining_start_deg < lining_end_deg <= {}",
-                    limits::LINING_END_MAX_DEG
-                ),
-            });
-        }
-        if p.lining_end <= p.lining_start {
-            return Err(ClutchError::Relation {
-                bounds: vec![
-                    (
-                        "lining_end_deg",
-                        end,
-                        format!("above lining_start_deg = {}", fmt_num(start)),
-                    ),
-                    (
-                        "lining_start_deg",
-                        start,
-                        format!("below lining_end_deg = {}", fmt_num(end)),
-                    ),
-                ],
-            });
-        }
+        check_lining_angles(p)?;
         for (key, v) in [
             ("pin_radius_mm", p.pin_radius),
             ("shoe_cm_radius_mm", p.shoe_cm_radius),
@@ -626,92 +738,13 @@ impl Clutch {
         limits::CARRIER_INERTIA_KG_M2.check(p.carrier_inertia)?;
         limits::DRUM_INERTIA_KG_M2.check(p.drum_inertia)?;
         limits::MU_DYNAMIC.check(p.mu_dynamic)?;
-        if !(p.mu_static.is_finite() && p.mu_static <= limits::MU_MAX) {
-            return Err(ClutchError::OutOfRange {
-                name: "mu_static",
-                value: p.mu_static,
-                allowed: format!("mu_dynamic <= mu_static <= {}", limits::MU_MAX),
-            });
-        }
-        if p.mu_static < p.mu_dynamic {
-            return Err(ClutchError::Relation {
-                bounds: vec![
-                    (
-                        "mu_static",
-                        p.mu_static,
-                        format!("at least mu_dynamic = {}", fmt_num(p.mu_dynamic)),
-                    ),
-                    (
-                        "mu_dynamic",
-                        p.mu_dynamic,
-                        format!("at most mu_static = {}", fmt_num(p.mu_static)),
-                    ),
-                ],
-            });
-        }
+        check_mu_static(p)?;
         limits::SPRING_PRELOAD_N.check(p.spring_preload)?;
         if let Some(k) = p.spring_rate {
             limits::SPRING_RATE_N_PER_MM.check(n_per_m_to_n_per_mm(k))?;
         }
         limits::GEO_SCALE.check(p.geo_scale)?;
-        let (r, a, x, gap) = (
-            m_to_mm(p.drum_radius),
-            m_to_mm(p.pin_radius),
-            m_to_mm(p.body_clearance),
-            m_to_mm(p.lining_gap),
-        );
-        if p.lining_gap >= p.body_clearance {
-            return Err(ClutchError::Relation {
-                bounds: vec![
-                    (
-                        "lining_gap_mm",
-                        gap,
-                        format!(">= 0 and smaller than body_clearance_mm = {}", fmt_num(x)),
-                    ),
-                    (
-                        "body_clearance_mm",
-                        x,
-                        format!("larger than lining_gap_mm = {}", fmt_num(gap)),
-                    ),
-                ],
-            });
-        }
-        if p.body_clearance >= p.drum_radius - p.pin_radius {
-            return Err(ClutchError::Relation {
-                bounds: vec![
-                    (
-                        "body_clearance_mm",
-                        x,
-                        format!(
-                            "smaller than drum_radius_mm − pin_radius_mm = {} − {} = {}",
-                            fmt_num(r),
-                            fmt_num(a),
-                            fmt_num(r - a)
-                        ),
-                    ),
-                    (
-                        "drum_radius_mm",
-                        r,
-                        format!(
-                            "larger than pin_radius_mm + body_clearance_mm = {} + {} = {}",
-                            fmt_num(a),
-                            fmt_num(x),
-                            fmt_num(a + x)
-                        ),
-                    ),
-                    (
-                        "pin_radius_mm",
-                        a,
-                        format!(
-                            "smaller than drum_radius_mm − body_clearance_mm = {} − {} = {}",
-                            fmt_num(r),
-                            fmt_num(x),
-                            fmt_num(r - x)
-                        ),
-                    ),
-                ],
-            });
-        }
+        check_clearances(p)?;
         match p.spring_extension {
             SpringExtension::Linkage(link) => {
                 for (key, v) in [

@@ -128,155 +128,21 @@ impl DrivetrainGuard {
     }
 
     pub fn fire(self, m: &Model, out: &mut Transition, t: f64) {
-        let before = out.ctx;
-        let y = out.y;
-        let g = m.sys.gearbox;
-        let clutch = &m.sys.clutch;
-        let (w1, w2) = (y[st::OMEGA1], y[st::OMEGA2]);
+        let (w1, w2) = (out.y[st::OMEGA1], out.y[st::OMEGA2]);
         match self {
-            DrivetrainGuard::Shoe => {
-                out.ctx.on_drum = !before.on_drum;
-                out.event = Some(if out.ctx.on_drum {
-                    (
-                        EventKind::ShoeContact,
-                        format!(
-                            "carrier speed reaches ω_e = {:.1} rpm",
-                            rad_s_to_rpm(clutch.contact_speed())
-                        ),
-                    )
-                } else {
-                    (
-                        EventKind::ShoeRelease,
-                        format!(
-                            "carrier speed falls to {:.1} rpm",
-                            rad_s_to_rpm(clutch.release_speed())
-                        ),
-                    )
-                });
-            }
-            DrivetrainGuard::Upshift => {
-                // The slip is forward in first gear (ω2 = r21·ω1 < ω1), except from rest,
-                // where it takes the sign the free shafts' accelerations give it (a vehicle
-                // that gravity pulls downhill faster than its motor turns slips backwards).
-                let slip = w1 - w2;
-                let s = if slip != 0.0 {
-                    sign(slip)
-                } else {
-                    let free = Ctx {
-                        mode: Mode::Shift(1.0),
-                        ..before
-                    };
-                    let d = m.dynamics(&free, t, &y);
-                    sign(d.alpha1 - d.alpha2)
-                };
-                out.ctx.mode = Mode::Shift(s);
-                out.event = Some((
-                    EventKind::UpshiftStart,
-                    "one-way clutch torque λ reaches 0: it releases".into(),
-                ));
-            }
+            DrivetrainGuard::Shoe => shoe(m, out),
+            DrivetrainGuard::Upshift => upshift(m, out, t),
             DrivetrainGuard::LockUp if (w1 - w2).abs() > SPEED_MATCH * w1.abs().max(w2.abs()) => {
                 // A lock-up due with the shafts apart: the slip turned round unseen (from rest,
                 // say). It slips the other way, without an event and without throwing away
                 // the shafts' energy by equalising speeds that differ.
                 out.ctx.mode = Mode::Shift(sign(w1 - w2));
             }
-            DrivetrainGuard::LockUp => {
-                let w = (g.input_inertia * w1 + g.driven_inertia * w2)
-                    / (g.input_inertia + g.driven_inertia);
-                out.y[st::OMEGA1] = w;
-                out.y[st::OMEGA2] = w;
-                let stuck = Ctx {
-                    mode: Mode::Second,
-                    ..before
-                };
-                let d = m.dynamics(&stuck, t, &out.y);
-                let cap = m.static_capacity(&before, &out.y, sign(d.tau_req));
-                if d.tau_req.abs() < cap {
-                    out.ctx = stuck;
-                    out.event = Some((
-                        EventKind::LockUp,
-                        format!(
-                            "slip closes; |τ_req| = {:.2} N·m < T_s = {:.2} N·m",
-                            d.tau_req.abs(),
-                            cap
-                        ),
-                    ));
-                } else {
-                    // The clutch cannot hold: the slip reverses without sticking.
-                    out.ctx.mode = Mode::Shift(sign(d.tau_req));
-                }
-            }
-            DrivetrainGuard::Downshift => {
-                let r21 = g.r21();
-                let w = (g.input_inertia * w1 + r21 * g.driven_inertia * w2)
-                    / (g.input_inertia + r21 * r21 * g.driven_inertia);
-                let mut locked_y = y;
-                locked_y[st::OMEGA1] = w;
-                locked_y[st::OMEGA2] = r21 * w;
-                let locked = Ctx {
-                    mode: Mode::First,
-                    ..before
-                };
-                if m.dynamics(&locked, t, &locked_y).lambda >= 0.0 {
-                    out.y = locked_y;
-                    out.ctx = locked;
-                    out.event = Some((
-                        EventKind::Downshift,
-                        "overrun returns to 0: the one-way clutch locks".into(),
-                    ));
-                }
-            }
-            DrivetrainGuard::BreakAway => {
-                let d = m.dynamics(&before, t, &y);
-                let cap = m.static_capacity(&before, &y, sign(d.tau_req));
-                out.ctx.mode = Mode::Shift(sign(d.tau_req));
-                let detail = if cap < d.tau_req.abs() {
-                    format!(
-                        "|τ_req| = {:.2} N·m exceeds T_s = {cap:.2} N·m",
-                        d.tau_req.abs()
-                    )
-                } else {
-                    format!(
-                        "|τ_req| = {:.2} N·m reaches the static capacity T_s",
-                        d.tau_req.abs()
-                    )
-                };
-                out.event = Some((EventKind::BreakAway, detail));
-            }
+            DrivetrainGuard::LockUp => lock_up(m, out, t),
+            DrivetrainGuard::Downshift => downshift(m, out, t),
+            DrivetrainGuard::BreakAway => break_away(m, out, t),
             DrivetrainGuard::Unhold => out.ctx.mode = Mode::Shift(-1.0),
-            DrivetrainGuard::Stop => match before.mode {
-                Mode::Shift(_) if w2 > 0.0 => {
-                    // The input stops while the driven shaft still turns: hold it at rest.
-                    out.y[st::OMEGA1] = 0.0;
-                    out.ctx.mode = Mode::Held;
-                }
-                _ => {
-                    out.y[st::OMEGA1] = 0.0;
-                    out.y[st::OMEGA2] = 0.0;
-                    out.ctx.mode = Mode::Rest;
-                    out.ctx.backward = false;
-                    let how = if before.backward {
-                        "stops rolling back"
-                    } else {
-                        "stops"
-                    };
-                    if let Some(c) = m.cycle() {
-                        // The rider's integral starts afresh at every stop.
-                        out.y[st::ERROR_INTEGRAL] = 0.0;
-                        out.ctx.rider.set_hold(c.stopped(t));
-                        out.event = Some((
-                            EventKind::VehicleStop,
-                            format!(
-                                "the vehicle {how} (trace {:.1} km/h)",
-                                m_s_to_km_h(c.trace.speed(t))
-                            ),
-                        ));
-                    } else if before.backward {
-                        out.event = Some((EventKind::VehicleStop, format!("the vehicle {how}")));
-                    }
-                }
-            },
+            DrivetrainGuard::Stop => stop(m, out, t),
             DrivetrainGuard::RollBack => {
                 out.ctx.mode = Mode::First;
                 out.ctx.backward = true;
@@ -297,5 +163,161 @@ impl DrivetrainGuard {
                 }
             }
         }
+    }
+}
+
+/// The shoes touch the drum or leave it.
+fn shoe(m: &Model, out: &mut Transition) {
+    let clutch = &m.sys.clutch;
+    out.ctx.on_drum = !out.ctx.on_drum;
+    out.event = Some(if out.ctx.on_drum {
+        (
+            EventKind::ShoeContact,
+            format!(
+                "carrier speed reaches ω_e = {:.1} rpm",
+                rad_s_to_rpm(clutch.contact_speed())
+            ),
+        )
+    } else {
+        (
+            EventKind::ShoeRelease,
+            format!(
+                "carrier speed falls to {:.1} rpm",
+                rad_s_to_rpm(clutch.release_speed())
+            ),
+        )
+    });
+}
+
+/// The one-way clutch releases: the centrifugal clutch slips.
+fn upshift(m: &Model, out: &mut Transition, t: f64) {
+    let (before, y) = (out.ctx, out.y);
+    // The slip is forward in first gear (ω2 = r21·ω1 < ω1), except from rest, where it takes
+    // the sign the free shafts' accelerations give it (a vehicle that gravity pulls downhill
+    // faster than its motor turns slips backwards).
+    let slip = y[st::OMEGA1] - y[st::OMEGA2];
+    let s = if slip != 0.0 {
+        sign(slip)
+    } else {
+        let free = Ctx {
+            mode: Mode::Shift(1.0),
+            ..before
+        };
+        let d = m.dynamics(&free, t, &y);
+        sign(d.alpha1 - d.alpha2)
+    };
+    out.ctx.mode = Mode::Shift(s);
+    out.event = Some((
+        EventKind::UpshiftStart,
+        "one-way clutch torque λ reaches 0: it releases".into(),
+    ));
+}
+
+/// The slip closes: the shafts share their momentum, and the clutch sticks if it can hold.
+fn lock_up(m: &Model, out: &mut Transition, t: f64) {
+    let (before, g) = (out.ctx, m.sys.gearbox);
+    let (w1, w2) = (out.y[st::OMEGA1], out.y[st::OMEGA2]);
+    let w = (g.input_inertia * w1 + g.driven_inertia * w2) / (g.input_inertia + g.driven_inertia);
+    out.y[st::OMEGA1] = w;
+    out.y[st::OMEGA2] = w;
+    let stuck = Ctx {
+        mode: Mode::Second,
+        ..before
+    };
+    let d = m.dynamics(&stuck, t, &out.y);
+    let cap = m.static_capacity(&before, &out.y, sign(d.tau_req));
+    if d.tau_req.abs() < cap {
+        out.ctx = stuck;
+        out.event = Some((
+            EventKind::LockUp,
+            format!(
+                "slip closes; |τ_req| = {:.2} N·m < T_s = {:.2} N·m",
+                d.tau_req.abs(),
+                cap
+            ),
+        ));
+    } else {
+        // The clutch cannot hold: the slip reverses without sticking.
+        out.ctx.mode = Mode::Shift(sign(d.tau_req));
+    }
+}
+
+/// The overrun closes: the one-way clutch locks if its torque is not negative.
+fn downshift(m: &Model, out: &mut Transition, t: f64) {
+    let (before, y, g) = (out.ctx, out.y, m.sys.gearbox);
+    let (w1, w2) = (y[st::OMEGA1], y[st::OMEGA2]);
+    let r21 = g.r21();
+    let w = (g.input_inertia * w1 + r21 * g.driven_inertia * w2)
+        / (g.input_inertia + r21 * r21 * g.driven_inertia);
+    let mut locked_y = y;
+    locked_y[st::OMEGA1] = w;
+    locked_y[st::OMEGA2] = r21 * w;
+    let locked = Ctx {
+        mode: Mode::First,
+        ..before
+    };
+    if m.dynamics(&locked, t, &locked_y).lambda >= 0.0 {
+        out.y = locked_y;
+        out.ctx = locked;
+        out.event = Some((
+            EventKind::Downshift,
+            "overrun returns to 0: the one-way clutch locks".into(),
+        ));
+    }
+}
+
+/// The torque asked of the locked clutch reaches its static capacity: it slips.
+fn break_away(m: &Model, out: &mut Transition, t: f64) {
+    let (before, y) = (out.ctx, out.y);
+    let d = m.dynamics(&before, t, &y);
+    let cap = m.static_capacity(&before, &y, sign(d.tau_req));
+    out.ctx.mode = Mode::Shift(sign(d.tau_req));
+    let detail = if cap < d.tau_req.abs() {
+        format!(
+            "|τ_req| = {:.2} N·m exceeds T_s = {cap:.2} N·m",
+            d.tau_req.abs()
+        )
+    } else {
+        format!(
+            "|τ_req| = {:.2} N·m reaches the static capacity T_s",
+            d.tau_req.abs()
+        )
+    };
+    out.event = Some((EventKind::BreakAway, detail));
+}
+
+/// A shaft reaches zero speed: the input is held, or the vehicle stops.
+fn stop(m: &Model, out: &mut Transition, t: f64) {
+    let before = out.ctx;
+    if let Mode::Shift(_) = before.mode
+        && out.y[st::OMEGA2] > 0.0
+    {
+        // The input stops while the driven shaft still turns: hold it at rest.
+        out.y[st::OMEGA1] = 0.0;
+        out.ctx.mode = Mode::Held;
+        return;
+    }
+    out.y[st::OMEGA1] = 0.0;
+    out.y[st::OMEGA2] = 0.0;
+    out.ctx.mode = Mode::Rest;
+    out.ctx.backward = false;
+    let how = if before.backward {
+        "stops rolling back"
+    } else {
+        "stops"
+    };
+    if let Some(c) = m.cycle() {
+        // The rider's integral starts afresh at every stop.
+        out.y[st::ERROR_INTEGRAL] = 0.0;
+        out.ctx.rider.set_hold(c.stopped(t));
+        out.event = Some((
+            EventKind::VehicleStop,
+            format!(
+                "the vehicle {how} (trace {:.1} km/h)",
+                m_s_to_km_h(c.trace.speed(t))
+            ),
+        ));
+    } else if before.backward {
+        out.event = Some((EventKind::VehicleStop, format!("the vehicle {how}")));
     }
 }

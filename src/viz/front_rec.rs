@@ -187,37 +187,7 @@ fn log_all(rec: &RecordingStream, d: &FrontData, knee_run: Option<KneeRun>) -> a
         ("infeasible", infeasible, Color::from(palette::CLUTCH), 0.6),
         ("front", d.front.clone(), Color::from(palette::INPUT), 1.0),
     ];
-    let knee_label = d.knee.map(|k| {
-        let text = d
-            .param_names
-            .iter()
-            .zip(&d.designs[k])
-            .map(|(p, v)| {
-                format!(
-                    "{} {}",
-                    p.rsplit('.').next().unwrap_or(p),
-                    fmt_num(round3(*v))
-                )
-            })
-            .collect::<Vec<_>>()
-            .join(", ");
-        (k, format!("knee: {text}"))
-    });
-    let knee_text = d.knee.map_or("none (no feasible design)".to_string(), |k| {
-        let show = |names: &[String], values: &[f64]| {
-            names
-                .iter()
-                .zip(values)
-                .map(|(p, v)| format!("{p} = {}", fmt_num(round3(*v))))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        format!(
-            "{} → {}",
-            show(&d.param_names, &d.designs[k]),
-            show(&d.objective_names, &d.objectives[k])
-        )
-    });
+    let (knee_label, knee_text) = knee_texts(d);
     let mut views = Vec::new();
     if d.objective_names.len() >= 2 {
         let pts: Vec<[f64; 2]> = d.objectives.iter().map(|o| [o[0], o[1]]).collect();
@@ -276,6 +246,62 @@ fn log_all(rec: &RecordingStream, d: &FrontData, knee_run: Option<KneeRun>) -> a
             false,
         )?;
     }
+    log_about(rec, d, &knee_text)?;
+    let side = Vertical::new([
+        TextDocumentView::new("The search")
+            .with_origin("search/about")
+            .into(),
+        Spatial2DView::new("Hypervolume over evaluations (convergence)")
+            .with_origin("search/hypervolume")
+            .into(),
+    ]);
+    views.push(side.into());
+    let Some(knee_run) = knee_run else {
+        return send_layout(rec, static_layout(Horizontal::new(views)));
+    };
+    send_knee_layout(rec, d, views, knee_run)
+}
+
+/// The knee's label on the plots (its parameters, short) and its sentence in the text
+/// (parameters → objectives).
+fn knee_texts(d: &FrontData) -> (Option<(usize, String)>, String) {
+    let knee_label = d.knee.map(|k| {
+        let text = d
+            .param_names
+            .iter()
+            .zip(&d.designs[k])
+            .map(|(p, v)| {
+                format!(
+                    "{} {}",
+                    p.rsplit('.').next().unwrap_or(p),
+                    fmt_num(round3(*v))
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        (k, format!("knee: {text}"))
+    });
+    let knee_text = d.knee.map_or("none (no feasible design)".to_string(), |k| {
+        let show = |names: &[String], values: &[f64]| {
+            names
+                .iter()
+                .zip(values)
+                .map(|(p, v)| format!("{p} = {}", fmt_num(round3(*v))))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!(
+            "{} → {}",
+            show(&d.param_names, &d.designs[k]),
+            show(&d.objective_names, &d.objectives[k])
+        )
+    });
+    (knee_label, knee_text)
+}
+
+/// The text panel: what was searched, how many designs, the knee.
+fn log_about(rec: &RecordingStream, d: &FrontData, knee_text: &str) -> anyhow::Result<()> {
+    let n = d.designs.len();
     rec.log_static(
         "search/about",
         &TextDocument::from_markdown(format!(
@@ -292,18 +318,16 @@ fn log_all(rec: &RecordingStream, d: &FrontData, knee_run: Option<KneeRun>) -> a
             d.param_names.join(", ")
         )),
     )?;
-    let side = Vertical::new([
-        TextDocumentView::new("The search")
-            .with_origin("search/about")
-            .into(),
-        Spatial2DView::new("Hypervolume over evaluations (convergence)")
-            .with_origin("search/hypervolume")
-            .into(),
-    ]);
-    views.push(side.into());
-    let Some(knee_run) = knee_run else {
-        return send_layout(rec, static_layout(Horizontal::new(views)));
-    };
+    Ok(())
+}
+
+/// The layout with the knee's own ride below the search views.
+fn send_knee_layout(
+    rec: &RecordingStream,
+    d: &FrontData,
+    views: Vec<rerun::blueprint::ContainerLike>,
+    knee_run: KneeRun,
+) -> anyhow::Result<()> {
     // The knee's own ride below the search: its vehicle (or input) speed, temperatures, 3D.
     let at = |leaf: &str| format!("{KNEE_PREFIX}/{leaf}");
     let lead = if d.objective_names.iter().any(|p| p.starts_with("cycle.")) {
