@@ -89,6 +89,16 @@ pub fn mm_to_um(mm: f64) -> f64 {
     mm * 1e3
 }
 
+/// Converts seconds to milliseconds.
+pub fn s_to_ms(s: f64) -> f64 {
+    s * 1e3
+}
+
+/// Converts seconds to microseconds.
+pub fn s_to_us(s: f64) -> f64 {
+    s * 1e6
+}
+
 /// Converts cubic metres to cubic millimetres.
 pub fn m3_to_mm3(v: f64) -> f64 {
     v * 1e9

@@ -1,6 +1,7 @@
 //! `clutchsim bench`: the performance figures the issues set targets for, measured in this
 //! process (build with --release). Medians over repeats; nothing here is a test.
 
+use crate::units::{s_to_ms, s_to_us};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -76,8 +77,8 @@ fn bench_thermal(repeat: usize) -> anyhow::Result<()> {
         let (w, wo) = (median(with), median(without));
         outln!(
             "thermal {name}: {:.1} µs with the thermal nodes, {:.1} µs without, {:+.1} % (target at most +20 %; median of {})",
-            w * 1e6,
-            wo * 1e6,
+            s_to_us(w),
+            s_to_us(wo),
             100.0 * (w / wo - 1.0),
             n
         );
@@ -135,7 +136,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
             outln!(
                 "sim {name}: {:.1} µs per run (median of {}), {:.0} simulated s per wall s; {} steps, {} rejected, {} evaluations, {} events",
-                wall * 1e6,
+                s_to_us(wall),
                 args.repeat * 20,
                 s.sim.duration / wall,
                 r.steps,
@@ -262,7 +263,7 @@ fn bench_cycle(repeat: usize) -> anyhow::Result<()> {
         "cycle sweep {} designs over WMTC part 1 (source grid, A and B) on 2 threads: {:.2} s, {:.2} ms per design-thread (median of {}); {} lock up at least once",
         points.len(),
         wall,
-        wall * 2.0 / points.len() as f64 * 1e3,
+        s_to_ms(wall * 2.0 / points.len() as f64),
         repeat.min(3),
         locked
     );
@@ -276,7 +277,7 @@ fn bench_cycle(repeat: usize) -> anyhow::Result<()> {
         let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
         outln!(
             "cycle {name}: {:.2} ms per 600 s ride (median of {}); {} steps, {} rejected, {} evaluations, {} events",
-            wall * 1e3,
+            s_to_ms(wall),
             repeat * 4,
             r.steps,
             r.rejected_steps,
@@ -375,14 +376,14 @@ fn bench_surrogate(repeat: usize) -> anyhow::Result<()> {
         });
         outln!(
             "surrogate {config}: one design in 10^6-step fixed-step style (max step 0.1 ms) {:.0} ms, {:.0}× the prediction",
-            fixed_secs * 1e3,
+            s_to_ms(fixed_secs),
             fixed_secs / one
         );
         outln!(
             "surrogate {config}: 200×200 heatmap {:.1} ms; one design {:.2} µs predicted vs {:.1} µs simulated ({:.0}× faster)",
-            grid_secs * 1e3,
-            one * 1e6,
-            sim * 1e6,
+            s_to_ms(grid_secs),
+            s_to_us(one),
+            s_to_us(sim),
             sim / one
         );
     }

@@ -474,6 +474,57 @@ fn scene_text(problem: &Problem, set: &[String], header: &str) -> anyhow::Result
 
 /// The search problem of a command line, every flag checked (nothing run but the middle
 /// design of the ranges, to check the summary paths).
+/// The search's own numbers and the output's name.
+fn check_settings(args: &OptimizeArgs) -> anyhow::Result<()> {
+    if !(0.0..=1.0).contains(&args.quantile) {
+        return Err(usage(format!(
+            "--quantile {}: allowed 0 <= quantile <= 1",
+            args.quantile
+        )));
+    }
+    if args.samples == 0 || args.samples > 1000 {
+        return Err(usage(format!(
+            "--samples {}: allowed 1 <= samples <= 1000",
+            args.samples
+        )));
+    }
+    if args.budget < 4 || args.population < 4 {
+        return Err(usage(format!(
+            "--budget {} --population {}: allowed at least 4 each",
+            args.budget, args.population
+        )));
+    }
+    if args.out.extension().is_none_or(|e| e != "csv") {
+        return Err(usage(format!(
+            "--out {}: the front is written as FILE.csv",
+            args.out.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The objectives' and requirements' paths must be numbers of the summary: checked on the
+/// middle design of the ranges.
+fn check_paths(problem: &Problem) -> anyhow::Result<()> {
+    let middle = problem.design(&vec![0.5; problem.params.len()]);
+    let nominal = problem
+        .run(&problem.overrides(&middle, None))
+        .map_err(|e| usage(format!("the middle design of the ranges: {e}")))?;
+    let known = known_paths(&nominal);
+    for o in &problem.objectives {
+        let flag = if o.maximize {
+            "--maximize"
+        } else {
+            "--minimize"
+        };
+        summary_paths::check(flag, &o.path, &known).map_err(usage)?;
+    }
+    for r in &problem.requirements {
+        summary_paths::check("--require", &r.path, &known).map_err(usage)?;
+    }
+    Ok(())
+}
+
 fn build(args: &OptimizeArgs) -> anyhow::Result<Problem> {
     let params: Vec<Param> = args
         .params
@@ -508,30 +559,7 @@ fn build(args: &OptimizeArgs) -> anyhow::Result<Problem> {
         .iter()
         .map(|r| parse_requirement(r))
         .collect::<anyhow::Result<_>>()?;
-    if !(0.0..=1.0).contains(&args.quantile) {
-        return Err(usage(format!(
-            "--quantile {}: allowed 0 <= quantile <= 1",
-            args.quantile
-        )));
-    }
-    if args.samples == 0 || args.samples > 1000 {
-        return Err(usage(format!(
-            "--samples {}: allowed 1 <= samples <= 1000",
-            args.samples
-        )));
-    }
-    if args.budget < 4 || args.population < 4 {
-        return Err(usage(format!(
-            "--budget {} --population {}: allowed at least 4 each",
-            args.budget, args.population
-        )));
-    }
-    if args.out.extension().is_none_or(|e| e != "csv") {
-        return Err(usage(format!(
-            "--out {}: the front is written as FILE.csv",
-            args.out.display()
-        )));
-    }
+    check_settings(args)?;
     let source = std::fs::read_to_string(&args.scene)
         .map_err(|e| usage(format!("{}: cannot read: {e}", args.scene.display())))?;
     let mut base = args.set.set.clone();
@@ -588,23 +616,7 @@ fn build(args: &OptimizeArgs) -> anyhow::Result<Problem> {
         draws,
         quantile: args.quantile,
     };
-    // The paths must be numbers of the summary: checked on the range's middle design.
-    let middle = problem.design(&vec![0.5; problem.params.len()]);
-    let nominal = problem
-        .run(&problem.overrides(&middle, None))
-        .map_err(|e| usage(format!("the middle design of the ranges: {e}")))?;
-    let known = known_paths(&nominal);
-    for o in &problem.objectives {
-        let flag = if o.maximize {
-            "--maximize"
-        } else {
-            "--minimize"
-        };
-        summary_paths::check(flag, &o.path, &known).map_err(usage)?;
-    }
-    for r in &problem.requirements {
-        summary_paths::check("--require", &r.path, &known).map_err(usage)?;
-    }
+    check_paths(&problem)?;
     Ok(problem)
 }
 
@@ -773,36 +785,17 @@ fn front_csv(
     csv
 }
 
-pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
-    let problem = build(args)?;
-    let start = std::time::Instant::now();
-    let Some((archive, results, history)) = run_search(&problem, args)? else {
-        return Err(Interrupted.into());
-    };
-    let wall = start.elapsed().as_secs_f64();
-    let front = optimize::front(&archive);
-    let infeasible: Vec<&str> = archive
-        .iter()
-        .filter_map(|e| match &e.outcome {
-            Outcome::Infeasible { reason, .. } => Some(reason.as_str()),
-            Outcome::Feasible(_) => None,
-        })
-        .collect();
-    let designs: Vec<Vec<f64>> = archive.iter().map(|e| problem.design(&e.x)).collect();
+/// The knee's scene file: the scene with the knee's design set, headed by how it was found,
+/// validated before anything is written.
+fn best_scene(
+    args: &OptimizeArgs,
+    problem: &Problem,
+    o: &Outcomes,
+) -> anyhow::Result<Option<(PathBuf, String)>> {
     let cols = problem.columns();
-    let csv = front_csv(&problem, &front, &designs, &results);
-    let front_objectives: Vec<Vec<f64>> = front
-        .iter()
-        .filter_map(|&i| match &archive[i].outcome {
-            Outcome::Feasible(f) => Some(f.clone()),
-            Outcome::Infeasible { .. } => None,
-        })
-        .collect();
-    let knee = optimize::knee(&front_objectives).map(|k| front[k]);
-    // Everything is known before anything is written.
-    let best = match (&args.best_scene, knee) {
+    match (&args.best_scene, o.knee) {
         (Some(path), Some(k)) => {
-            let set = problem.overrides(&designs[k], None);
+            let set = problem.overrides(&o.designs[k], None);
             let header = format!(
                 "# The knee of the front of `clutchsim optimize {}` ({}), seed {}.\n# Its objectives: {}.\n",
                 args.scene.display(),
@@ -818,23 +811,138 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
                     .join(", "),
                 args.seed,
                 cols.iter()
-                    .zip(&results[k].reported)
+                    .zip(&o.results[k].reported)
                     .map(|(c, v)| format!("{c} = {v}"))
                     .collect::<Vec<_>>()
                     .join(", ")
             );
-            let text = scene_text(&problem, &set, &header)?;
+            let text = scene_text(problem, &set, &header)?;
             Scenario::parse(path, &text, &[])
                 .map_err(|e| anyhow::anyhow!("the knee's scene does not validate: {e}"))?;
-            Some((path.clone(), text))
+            Ok(Some((path.clone(), text)))
         }
-        (Some(_), None) => {
-            return Err(usage(
-                "--best-scene: no feasible design, so no knee to write".into(),
-            ));
-        }
-        _ => None,
+        (Some(_), None) => Err(usage(
+            "--best-scene: no feasible design, so no knee to write".into(),
+        )),
+        _ => Ok(None),
+    }
+}
+
+/// The search recording, with the knee's own run in the same file (drawn as `run --save`
+/// draws a run).
+fn save_search(
+    rrd: &std::path::Path,
+    args: &OptimizeArgs,
+    problem: &Problem,
+    o: &Outcomes,
+) -> anyhow::Result<()> {
+    use crate::viz::front_rec::{KNEE_PREFIX, KneeRun};
+    let knee_scene = o
+        .knee
+        .map(|k| {
+            Scenario::parse(
+                &problem.path,
+                &problem.source,
+                &problem.overrides(&o.designs[k], None),
+            )
+        })
+        .transpose()?;
+    let knee_log = |rec: &rerun::RecordingStream| -> anyhow::Result<KneeRun> {
+        let sc = knee_scene
+            .as_ref()
+            .ok_or_else(|| anyhow::anyhow!("no knee to run"))?;
+        let (summary, y_ranges) = super::run_cmd::stream_under(rec, sc, KNEE_PREFIX)?;
+        Ok(KneeRun {
+            end_time: summary.end_time,
+            y_ranges,
+        })
     };
+    crate::viz::front_rec::save(
+        rrd,
+        &crate::viz::front_rec::FrontData {
+            title: format!("optimize {}", args.scene.display()),
+            param_names: problem.params.iter().map(|p| p.key.clone()).collect(),
+            objective_names: problem.objectives.iter().map(|o| o.path.clone()).collect(),
+            designs: o.designs.to_vec(),
+            objectives: o.results.iter().map(|r| r.reported.clone()).collect(),
+            feasible: o
+                .archive
+                .iter()
+                .map(|e| matches!(e.outcome, Outcome::Feasible(_)))
+                .collect(),
+            front: o.front.to_vec(),
+            knee: o.knee,
+            hypervolume: settled_history(o.archive, o.history),
+        },
+        knee_scene
+            .as_ref()
+            .map(|_| &knee_log as &crate::viz::front_rec::LogKnee<'_>),
+    )
+}
+
+/// The result as JSON: the front's rows by parameter key and summary path, the knee's row,
+/// the counts and the hypervolume.
+fn front_json(problem: &Problem, o: &Outcomes, infeasible: usize) -> serde_json::Value {
+    let cols = problem.columns();
+    let rows: Vec<serde_json::Value> = o
+        .front
+        .iter()
+        .map(|&i| {
+            let mut m = serde_json::Map::new();
+            for (p, v) in problem.params.iter().zip(&o.designs[i]) {
+                m.insert(p.key.clone(), (*v).into());
+            }
+            for (k, c) in cols.iter().enumerate() {
+                let v = if k < problem.objectives.len() {
+                    o.results[i].reported[k]
+                } else {
+                    o.results[i].nominal[k]
+                };
+                m.insert(c.clone(), v.into());
+            }
+            serde_json::Value::Object(m)
+        })
+        .collect();
+    serde_json::json!({
+        "front": rows,
+        "knee": o.knee.and_then(|k| o.front.iter().position(|&i| i == k)),
+        "evaluations": o.archive.len(),
+        "infeasible": infeasible,
+        "hypervolume": o.history.last().map(|h| h.1),
+    })
+}
+
+pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
+    let problem = build(args)?;
+    let start = std::time::Instant::now();
+    let Some((archive, results, history)) = run_search(&problem, args)? else {
+        return Err(Interrupted.into());
+    };
+    let wall = start.elapsed().as_secs_f64();
+    let front = optimize::front(&archive);
+    let infeasible = archive
+        .iter()
+        .filter(|e| matches!(e.outcome, Outcome::Infeasible { .. }))
+        .count();
+    let designs: Vec<Vec<f64>> = archive.iter().map(|e| problem.design(&e.x)).collect();
+    let csv = front_csv(&problem, &front, &designs, &results);
+    let front_objectives: Vec<Vec<f64>> = front
+        .iter()
+        .filter_map(|&i| match &archive[i].outcome {
+            Outcome::Feasible(f) => Some(f.clone()),
+            Outcome::Infeasible { .. } => None,
+        })
+        .collect();
+    let outcomes = Outcomes {
+        archive: &archive,
+        results: &results,
+        designs: &designs,
+        front: &front,
+        knee: optimize::knee(&front_objectives).map(|k| front[k]),
+        history: &history,
+    };
+    // Everything is known before anything is written.
+    let best = best_scene(args, &problem, &outcomes)?;
     crate::atomic::write(&args.out, csv.as_bytes())?;
     let mut wrote = vec![args.out.display().to_string()];
     if let Some((path, text)) = &best {
@@ -842,94 +950,18 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
         wrote.push(path.display().to_string());
     }
     if let Some(rrd) = &args.save {
-        // The knee's own run goes into the same file, drawn as `run --save` draws a run.
-        let knee_scene = knee
-            .map(|k| {
-                Scenario::parse(
-                    &problem.path,
-                    &problem.source,
-                    &problem.overrides(&designs[k], None),
-                )
-            })
-            .transpose()?;
-        use crate::viz::front_rec::{KNEE_PREFIX, KneeRun};
-        let knee_log = |rec: &rerun::RecordingStream| -> anyhow::Result<KneeRun> {
-            let sc = knee_scene
-                .as_ref()
-                .ok_or_else(|| anyhow::anyhow!("no knee to run"))?;
-            let (summary, y_ranges) = super::run_cmd::stream_under(rec, sc, KNEE_PREFIX)?;
-            Ok(KneeRun {
-                end_time: summary.end_time,
-                y_ranges,
-            })
-        };
-        crate::viz::front_rec::save(
-            rrd,
-            &crate::viz::front_rec::FrontData {
-                title: format!("optimize {}", args.scene.display()),
-                param_names: problem.params.iter().map(|p| p.key.clone()).collect(),
-                objective_names: problem.objectives.iter().map(|o| o.path.clone()).collect(),
-                designs: designs.clone(),
-                objectives: results.iter().map(|r| r.reported.clone()).collect(),
-                feasible: archive
-                    .iter()
-                    .map(|e| matches!(e.outcome, Outcome::Feasible(_)))
-                    .collect(),
-                front: front.clone(),
-                knee,
-                hypervolume: settled_history(&archive, &history),
-            },
-            knee_scene
-                .as_ref()
-                .map(|_| &knee_log as &crate::viz::front_rec::LogKnee<'_>),
-        )?;
+        save_search(rrd, args, &problem, &outcomes)?;
         wrote.push(rrd.display().to_string());
     }
     if args.json {
-        let rows: Vec<serde_json::Value> = front
-            .iter()
-            .map(|&i| {
-                let mut m = serde_json::Map::new();
-                for (p, v) in problem.params.iter().zip(&designs[i]) {
-                    m.insert(p.key.clone(), (*v).into());
-                }
-                for (k, c) in cols.iter().enumerate() {
-                    let v = if k < problem.objectives.len() {
-                        results[i].reported[k]
-                    } else {
-                        results[i].nominal[k]
-                    };
-                    m.insert(c.clone(), v.into());
-                }
-                serde_json::Value::Object(m)
-            })
-            .collect();
-        let json = serde_json::json!({
-            "front": rows,
-            "knee": knee.and_then(|k| front.iter().position(|&i| i == k)),
-            "evaluations": archive.len(),
-            "infeasible": infeasible.len(),
-            "hypervolume": history.last().map(|h| h.1),
-        });
+        let json = front_json(&problem, &outcomes, infeasible);
         outln!("{}", serde_json::to_string_pretty(&json)?);
         return Ok(());
     }
     if args.quiet {
         return Ok(());
     }
-    print_result(
-        args,
-        &problem,
-        &Outcomes {
-            archive: &archive,
-            results: &results,
-            designs: &designs,
-            front: &front,
-            knee,
-            history: &history,
-        },
-        wall,
-    )?;
+    print_result(args, &problem, &outcomes, wall)?;
     outln!("wrote {}", wrote.join(" and "));
     Ok(())
 }

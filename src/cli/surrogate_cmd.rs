@@ -489,17 +489,10 @@ fn read_points(path: &Path) -> anyhow::Result<(Vec<[f64; 3]>, Vec<LineConfig>)> 
     Ok((out, configs))
 }
 
-pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
-    let model = load_model(&args.model, None, true)?;
-    if !(2..=2000).contains(&args.resolution) {
-        return Err(UsageError(format!(
-            "--resolution {}: allowed 2 to 2000",
-            args.resolution
-        ))
-        .into());
-    }
-    // The map spans what the model was trained on, never more.
-    let (preload_range, mass_range) = match model.metadata.feature_ranges {
+/// The map's preload and mass ranges: what the model was trained on (warning when the
+/// geometry scale lies outside it), or the source's without a record.
+fn map_ranges(args: &HeatmapArgs, model: &Model) -> ((f64, f64), (f64, f64)) {
+    match model.metadata.feature_ranges {
         Some(r) => {
             if !(r[2][0] - 1e-9..=r[2][1] + 1e-9).contains(&args.geo_scale) {
                 eprintln!(
@@ -518,7 +511,53 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
             );
             (study::PRELOAD_RANGE_N, study::MASS_RANGE_KG)
         }
-    };
+    }
+}
+
+/// The sweep drawn beside the map must have rows of the model's configuration at the map's
+/// geometry scale.
+fn check_sweep_slice(
+    lines: &[CsvLine],
+    path: &Path,
+    config: crate::physics::Configuration,
+    geo_scale: f64,
+) -> anyhow::Result<()> {
+    if !lines.iter().any(|l| l.point.config == config) {
+        return Err(UsageError(format!(
+            "{} has no rows for configuration {config} (the model's)",
+            path.display()
+        ))
+        .into());
+    }
+    if !lines.iter().any(|l| l.point.on_slice(config, geo_scale)) {
+        let mut scales: Vec<f64> = lines.iter().map(|l| l.point.scale).collect();
+        scales.sort_by(f64::total_cmp);
+        scales.dedup();
+        return Err(UsageError(format!(
+            "{} has no configuration-{config} rows at geo_scale {} (it holds {}): pass --geo-scale",
+            path.display(),
+            fmt_num(geo_scale),
+            scales
+                .iter()
+                .map(|s| fmt_num(*s))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
+    let model = load_model(&args.model, None, true)?;
+    if !(2..=2000).contains(&args.resolution) {
+        return Err(UsageError(format!(
+            "--resolution {}: allowed 2 to 2000",
+            args.resolution
+        ))
+        .into());
+    }
+    let (preload_range, mass_range) = map_ranges(args, &model);
     let grid = ProbabilityGrid::predict(
         &model,
         preload_range,
@@ -537,28 +576,7 @@ pub fn heatmap(args: &HeatmapArgs) -> anyhow::Result<()> {
         ))
     })?;
     if let (Some(lines), Some(path)) = (&sweep, &args.sweep) {
-        if !lines.iter().any(|l| l.point.config == config) {
-            return Err(UsageError(format!(
-                "{} has no rows for configuration {config} (the model's)",
-                path.display()
-            ))
-            .into());
-        }
-        if !lines
-            .iter()
-            .any(|l| l.point.on_slice(config, args.geo_scale))
-        {
-            let mut scales: Vec<f64> = lines.iter().map(|l| l.point.scale).collect();
-            scales.sort_by(f64::total_cmp);
-            scales.dedup();
-            return Err(UsageError(format!(
-                "{} has no configuration-{config} rows at geo_scale {} (it holds {}): pass --geo-scale",
-                path.display(),
-                fmt_num(args.geo_scale),
-                scales.iter().map(|s| fmt_num(*s)).collect::<Vec<_>>().join(", ")
-            ))
-            .into());
-        }
+        check_sweep_slice(lines, path, config, args.geo_scale)?;
     }
     // The output is known before the expensive part (the simulated boundary) starts.
     let save = args.save.as_ref().ok_or_else(|| {

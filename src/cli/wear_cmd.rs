@@ -3,7 +3,7 @@
 
 use super::out::outln;
 use super::{SetArgs, UsageError};
-use crate::units::{fmt_num, rad_s_to_rpm};
+use crate::units::{fmt_num, j_to_kj, m_to_mm, m_to_um, m3_to_mm3, rad_s_to_rpm};
 use crate::wear_study::{self, WearEnd, WearRun};
 use std::path::PathBuf;
 
@@ -36,34 +36,61 @@ pub struct WearStudyArgs {
 pub const CSV_HEADER: &str =
     "run,gap_mm,toe_wear_um,max_depth_um,contact_rpm,lock_up_rpm,heat_j,wear_mm3";
 
+/// One run of the study in the table's units.
+struct Shown {
+    run: usize,
+    gap_mm: f64,
+    toe_wear_um: f64,
+    max_depth_um: f64,
+    contact_rpm: f64,
+    lock_up_rpm: Option<f64>,
+    heat_j: f64,
+    wear_mm3: f64,
+}
+
+impl Shown {
+    fn of(r: &WearRun) -> Self {
+        Shown {
+            run: r.run,
+            gap_mm: m_to_mm(r.gap),
+            toe_wear_um: m_to_um(r.toe_wear),
+            max_depth_um: m_to_um(r.max_depth),
+            contact_rpm: rad_s_to_rpm(r.contact_speed),
+            lock_up_rpm: r.lock_up_speed.map(rad_s_to_rpm),
+            heat_j: r.heat,
+            wear_mm3: m3_to_mm3(r.volume),
+        }
+    }
+}
+
 fn csv_line(r: &WearRun) -> String {
+    let r = Shown::of(r);
     format!(
         "{},{},{},{},{},{},{},{}",
         r.run,
-        r.gap * 1e3,
-        r.toe_wear * 1e6,
-        r.max_depth * 1e6,
-        rad_s_to_rpm(r.contact_speed),
-        r.lock_up_speed
-            .map(rad_s_to_rpm)
-            .map_or(String::new(), |v| v.to_string()),
-        r.heat,
-        r.volume * 1e9
+        r.gap_mm,
+        r.toe_wear_um,
+        r.max_depth_um,
+        r.contact_rpm,
+        r.lock_up_rpm.map_or(String::new(), |v| v.to_string()),
+        r.heat_j,
+        r.wear_mm3
     )
 }
 
 fn row(r: &WearRun) -> String {
+    let r = Shown::of(r);
     format!(
         "{:>7} {:>9.4} {:>10.2} {:>10.2} {:>11.1} {:>11} {:>9.1}",
         r.run,
-        r.gap * 1e3,
-        r.toe_wear * 1e6,
-        r.max_depth * 1e6,
-        rad_s_to_rpm(r.contact_speed),
-        r.lock_up_speed
-            .map(|w| format!("{:.1}", rad_s_to_rpm(w)))
+        r.gap_mm,
+        r.toe_wear_um,
+        r.max_depth_um,
+        r.contact_rpm,
+        r.lock_up_rpm
+            .map(|w| format!("{w:.1}"))
             .unwrap_or_else(|| "none".into()),
-        r.heat * 1e-3
+        j_to_kj(r.heat_j)
     )
 }
 
@@ -141,9 +168,9 @@ pub fn run(args: &WearStudyArgs) -> anyhow::Result<()> {
         outln!(
             "drift over {}: contact speed {contact:+.1} rpm, {lock}; toe wear {:.2} µm, deepest {:.2} µm of the {} mm limit",
             super::plural(n as u64, "run"),
-            last.toe_wear * 1e6,
-            last.max_depth * 1e6,
-            fmt_num(wear.wear_limit * 1e3)
+            m_to_um(last.toe_wear),
+            m_to_um(last.max_depth),
+            fmt_num(m_to_mm(wear.wear_limit))
         );
     }
     match end {

@@ -105,6 +105,26 @@ impl FrameSampler {
         self.times.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
     }
 
+    /// The shoes' swing about their pins, rad: the contact rotation on the drum, else a play
+    /// operator between the outward and inward equilibria (they coincide, and one solve
+    /// suffices, unless disengagement hysteresis is on).
+    fn swing(&mut self, model: &Model, ctx: &Ctx, w_s: f64) -> f64 {
+        let clutch = &model.sys.clutch;
+        let swing = if ctx.on_drum {
+            clutch.contact_rotation()
+        } else {
+            let out = clutch.swing_angle(w_s, true);
+            if clutch.params().corrections.disengagement_hysteresis {
+                let inw = clutch.swing_angle(w_s, false);
+                self.last_swing.clamp(out, inw.max(out))
+            } else {
+                out
+            }
+        };
+        self.last_swing = swing;
+        swing
+    }
+
     /// The frame at (t, y) in context `ctx`; counts it.
     pub fn observe(
         &mut self,
@@ -122,20 +142,7 @@ impl FrameSampler {
         let direction = ctx.mode.slip_direction(d.tau_req);
         let action = sys.config.shoe_action(direction);
         let capacity = model.static_capacity(ctx, y, direction);
-        let swing = if ctx.on_drum {
-            clutch.contact_rotation()
-        } else {
-            // A play operator between the outward and inward equilibria (they coincide, and
-            // one solve suffices, unless disengagement hysteresis is on).
-            let out = clutch.swing_angle(w_s, true);
-            if clutch.params().corrections.disengagement_hysteresis {
-                let inw = clutch.swing_angle(w_s, false);
-                self.last_swing.clamp(out, inw.max(out))
-            } else {
-                out
-            }
-        };
-        self.last_swing = swing;
+        let swing = self.swing(model, ctx, w_s);
         let loads = clutch.shoe_loads(w_s, d.tau_c.abs(), action, ctx.on_drum);
         let (carrier_angle, drum_angle) = match sys.config {
             Configuration::A => (y[st::THETA1], y[st::THETA2]),
@@ -196,33 +203,7 @@ impl FrameSampler {
                 centrifugal_force: loads.centrifugal_force,
             },
             energy: Energy::of_state(&sys.gearbox, y),
-            rider: model.rider(ctx, t, y).map(|r| RiderFrame {
-                trace_speed: r.trace_speed,
-                speed: r.speed,
-                error: r.error,
-                throttle: if ctx.rider.braking {
-                    0.0
-                } else {
-                    r.command.max(0.0)
-                },
-                brake: if ctx.rider.braking {
-                    (-r.command).max(0.0)
-                } else {
-                    0.0
-                },
-                state: if ctx.mode == Mode::Rest {
-                    RiderState::Stopped
-                } else if ctx.rider.braking {
-                    RiderState::Braking
-                } else if model
-                    .cycle()
-                    .is_some_and(|c| c.trace.slope(ctx.phase, t) > ACCELERATING_M_S2)
-                {
-                    RiderState::Accelerating
-                } else {
-                    RiderState::Cruising
-                },
-            }),
+            rider: rider_frame(model, ctx, t, y),
             thermal: model.heat.map(|_| ThermalFrame {
                 drum_temperature: y[st::DRUM_T],
                 lining_temperature: y[st::LINING_T],
@@ -231,4 +212,36 @@ impl FrameSampler {
             }),
         }
     }
+}
+
+/// What the rider does at (t, y): trace, speed, error, throttle and brake, and the rider's
+/// state lane (stopped, braking, accelerating with the trace, cruising).
+fn rider_frame(model: &Model, ctx: &Ctx, t: f64, y: &State) -> Option<RiderFrame> {
+    model.rider(ctx, t, y).map(|r| RiderFrame {
+        trace_speed: r.trace_speed,
+        speed: r.speed,
+        error: r.error,
+        throttle: if ctx.rider.braking {
+            0.0
+        } else {
+            r.command.max(0.0)
+        },
+        brake: if ctx.rider.braking {
+            (-r.command).max(0.0)
+        } else {
+            0.0
+        },
+        state: if ctx.mode == Mode::Rest {
+            RiderState::Stopped
+        } else if ctx.rider.braking {
+            RiderState::Braking
+        } else if model
+            .cycle()
+            .is_some_and(|c| c.trace.slope(ctx.phase, t) > ACCELERATING_M_S2)
+        {
+            RiderState::Accelerating
+        } else {
+            RiderState::Cruising
+        },
+    })
 }

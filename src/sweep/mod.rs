@@ -213,14 +213,11 @@ pub fn evaluate(scene: &Scenario, point: &DesignPoint) -> Result<SweepRow, Sweep
     evaluate_with(scene, &[], &[], point)
 }
 
-/// Simulates one design in a variant's scene (`values` are its swept keys' values), with the
-/// summary numbers at `columns`.
-pub fn evaluate_with(
+/// Runs one design of `scene` headless, as far as a sweep judges it.
+fn simulate_design(
     scene: &Scenario,
-    values: &[f64],
-    columns: &[String],
     point: &DesignPoint,
-) -> Result<SweepRow, SweepError> {
+) -> Result<(sim::System, sim::RunSummary), SweepError> {
     let sys = scene
         .with_design(point)
         .map_err(|source| SweepError::Design {
@@ -238,6 +235,18 @@ pub fn evaluate_with(
             point: *point,
             source,
         })?;
+    Ok((sys, summary))
+}
+
+/// Simulates one design in a variant's scene (`values` are its swept keys' values), with the
+/// summary numbers at `columns`.
+pub fn evaluate_with(
+    scene: &Scenario,
+    values: &[f64],
+    columns: &[String],
+    point: &DesignPoint,
+) -> Result<SweepRow, SweepError> {
+    let (sys, summary) = simulate_design(scene, point)?;
     // The columns are the run report's figures, as `run --summary-json` gives them.
     let report = RunReport::of(scene, &sys, &summary);
     let cycle = report.cycle.as_ref().map(|c| CycleColumns {
@@ -285,18 +294,7 @@ pub fn known_columns(
     scene: &Scenario,
     point: &DesignPoint,
 ) -> Result<std::collections::BTreeSet<String>, SweepError> {
-    let sys = scene
-        .with_design(point)
-        .map_err(|source| SweepError::Design {
-            point: *point,
-            source,
-        })?;
-    let summary = sim::simulate(&sys, &scene.sim, &mut NullSink).map_err(|source| {
-        SweepError::Simulation {
-            point: *point,
-            source,
-        }
-    })?;
+    let (sys, summary) = simulate_design(scene, point)?;
     let json = serde_json::to_value(RunReport::of(scene, &sys, &summary)).unwrap_or_default();
     Ok(crate::summary_paths::known_paths(&json))
 }

@@ -264,6 +264,18 @@ pub fn design(
             evaluations,
         });
     }
+    Err(unreachable(unknown, range, target_rpm, edge, best))
+}
+
+/// Why no design reaches the target: where designs stop locking up (`edge`), or the closest
+/// one of the scan (`best`).
+fn unreachable(
+    unknown: Unknown,
+    range: (f64, f64),
+    target_rpm: f64,
+    edge: Option<SweepRow>,
+    best: Option<SweepRow>,
+) -> DesignError {
     let what = match unknown {
         Unknown::Preload { mass } => format!(
             "no preload from {} to {} N locks up at {} rpm with m = {} kg",
@@ -282,21 +294,22 @@ pub fn design(
     };
     if let Some(row) = edge {
         let (_, w) = row.full_engagement.unwrap_or_default();
-        return Err(DesignError::Unreachable(format!(
+        return DesignError::Unreachable(format!(
             "{what}; designs stop locking up near F_pre = {} N, m = {} kg, where the lock-up speed is {:.0} rpm",
             fmt_num((row.point.preload * 100.0).round() / 100.0),
             fmt_num((row.point.mass * 1e4).round() / 1e4),
             rad_s_to_rpm(w)
-        )));
+        ));
     }
     let hint = match best {
         Some(row) => format!(
             "; the closest is {:.1} rpm at F_pre = {} N, m = {} kg",
-            f(&row) + target_rpm,
+            row.full_engagement
+                .map_or(f64::NAN, |(_, w)| rad_s_to_rpm(w)),
             fmt_num(row.point.preload),
             fmt_num(row.point.mass)
         ),
         None => "; none of them locks up within the operating range".into(),
     };
-    Err(DesignError::Unreachable(what + &hint))
+    DesignError::Unreachable(what + &hint)
 }

@@ -26,12 +26,49 @@ pub fn run_blueprint(
     thermal: Option<(f64, f64)>,
     solver_trace: bool,
 ) -> Blueprint {
+    let left = left_column(swing_exaggeration, carrier_frame);
+    let middle = middle_column(cycle);
+    let tabs = right_tabs(cycle, thermal.is_some(), heatmap, solver_trace);
+    let events = TextLogView::new("Events").with_origin(p::EVENTS).into();
+    let right = match thermal {
+        Some((_, max)) => Vertical::new([
+            events,
+            series(
+                &format!("Temperatures (°C), lining rated {max:.0} °C"),
+                p::PLOT_TEMPERATURE,
+            ),
+            Tabs::new(tabs).into(),
+        ])
+        .with_row_shares([0.8, 1.0, 1.2]),
+        None => Vertical::new([events, Tabs::new(tabs).into()]).with_row_shares([1.0, 1.4]),
+    };
+    let mut time_panel = compact_time_panel();
+    if let Some((a, b)) = selection {
+        time_panel = time_panel.with_time_selection(TimeInt::from_secs(a)..=TimeInt::from_secs(b));
+    }
+    Blueprint::new(
+        Horizontal::new([left.into(), middle.into(), right.into()])
+            .with_column_shares([0.95, 1.6, 1.15]),
+    )
+    .with_auto_views(false)
+    .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+    .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+    .with_time_panel(time_panel)
+}
+
+/// A time-series view of `origin`.
+fn series(name: &str, origin: &str) -> rerun::blueprint::ContainerLike {
+    TimeSeriesView::new(name).with_origin(origin).into()
+}
+
+/// The clutch in 3D over the gearbox schematic.
+fn left_column(swing_exaggeration: f64, carrier_frame: bool) -> Vertical {
     let frame = if carrier_frame {
         "shoe-carrier frame"
     } else {
         "ground frame"
     };
-    let left = Vertical::new([
+    Vertical::new([
         Spatial3DView::new(format!(
             "Clutch (mm, {frame}, shoe swing ×{swing_exaggeration:.0})"
         ))
@@ -41,14 +78,16 @@ pub fn run_blueprint(
             .with_origin(p::GEARBOX)
             .into(),
     ])
-    .with_row_shares([2.0, 0.9]);
-    let series = |name: &str, origin: &str| -> rerun::blueprint::ContainerLike {
-        TimeSeriesView::new(name).with_origin(origin).into()
-    };
+    .with_row_shares([2.0, 0.9])
+}
+
+/// The plots that tell the story (on a drive cycle the vehicle against the trace) over the
+/// state lanes.
+fn middle_column(cycle: bool) -> Vertical {
     let states = StateTimelineView::new("States: gear, centrifugal clutch, one-way clutch")
         .with_origin(p::STATES)
         .into();
-    let middle = if cycle {
+    if cycle {
         Vertical::new([
             series(
                 &format!("Vehicle, trace (wide) km/h · {EVENT_KEY}"),
@@ -68,7 +107,17 @@ pub fn run_blueprint(
             states,
         ])
         .with_row_shares([1.2, 1.2, 0.8])
-    };
+    }
+}
+
+/// The right column's tabs: the other plots, the documents, the wear profile; the engagement
+/// map and the solver trace first when logged.
+fn right_tabs(
+    cycle: bool,
+    thermal: bool,
+    heatmap: Option<f64>,
+    solver_trace: bool,
+) -> Vec<rerun::blueprint::ContainerLike> {
     let mut tabs: Vec<rerun::blueprint::ContainerLike> = Vec::new();
     if cycle {
         tabs.push(series("Torques (N·m)", p::PLOT_TORQUE));
@@ -93,7 +142,7 @@ pub fn run_blueprint(
         series("Shoe: swing (deg), peak pressure (MPa)", p::PLOT_SHOE),
         series("Accelerations (rad/s²)", p::PLOT_ACCEL),
     ]);
-    if thermal.is_some() {
+    if thermal {
         tabs.push(
             BarChartView::new("Lining wear: depth (µm) over the lining angle (deg)")
                 .with_origin(p::WEAR_PROFILE)
@@ -124,31 +173,7 @@ pub fn run_blueprint(
             series("Solver: step size (s), error norm, root |g|", p::SOLVER),
         );
     }
-    let events = TextLogView::new("Events").with_origin(p::EVENTS).into();
-    let right = match thermal {
-        Some((_, max)) => Vertical::new([
-            events,
-            series(
-                &format!("Temperatures (°C), lining rated {max:.0} °C"),
-                p::PLOT_TEMPERATURE,
-            ),
-            Tabs::new(tabs).into(),
-        ])
-        .with_row_shares([0.8, 1.0, 1.2]),
-        None => Vertical::new([events, Tabs::new(tabs).into()]).with_row_shares([1.0, 1.4]),
-    };
-    let mut time_panel = compact_time_panel();
-    if let Some((a, b)) = selection {
-        time_panel = time_panel.with_time_selection(TimeInt::from_secs(a)..=TimeInt::from_secs(b));
-    }
-    Blueprint::new(
-        Horizontal::new([left.into(), middle.into(), right.into()])
-            .with_column_shares([0.95, 1.6, 1.15]),
-    )
-    .with_auto_views(false)
-    .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
-    .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
-    .with_time_panel(time_panel)
+    tabs
 }
 
 /// A layout of static views (a sweep, a map): the side panels and the time panel collapsed, so

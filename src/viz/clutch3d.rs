@@ -159,9 +159,16 @@ impl Logger {
     }
 
     pub(super) fn log_clutch(&self, f: &Frame) -> anyhow::Result<()> {
+        let phi = f.shoe.swing_angle * self.plan.swing_exaggeration;
+        self.log_pose(f, phi)?;
+        self.log_forces(f, phi)
+    }
+
+    /// Where the parts are: the carrier (in the ground frame), the drum, the shoes about their
+    /// pins, the springs between them.
+    fn log_pose(&self, f: &Frame, phi: f64) -> anyhow::Result<()> {
         let rec = &self.rec;
         let d = &self.plan.drawing;
-        let phi = f.shoe.swing_angle * self.plan.swing_exaggeration;
         let z_top = d.width / 2.0;
         // The drum turns at the slip angle relative to the carrier; in the ground frame the whole
         // carrier assembly turns as well.
@@ -210,7 +217,14 @@ impl Logger {
                 .with_radii([0.5])
                 .with_colors([Color::from_rgb(40, 110, 200)]),
         )?;
+        Ok(())
+    }
 
+    /// The forces on the shoes and the drum pressure along the contact arcs.
+    fn log_forces(&self, f: &Frame, phi: f64) -> anyhow::Result<()> {
+        let rec = &self.rec;
+        let d = &self.plan.drawing;
+        let z_top = d.width / 2.0;
         // Forces: arrow lengths saturate at 40 mm, the label carries the value.
         let arrow_len = |force: f64| 40.0 * force / (force + self.plan.force_reference.max(1e-9));
         let mut origins = Vec::new();

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use rerun::blueprint::{Horizontal, Spatial2DView, TextDocumentView, TimeSeriesView, Vertical};
-use rerun::{Color, LineStrips2D, Points2D, RecordingStream, TextDocument};
+use rerun::{Color, Points2D, RecordingStream, TextDocument};
 
 use super::blueprint::static_layout;
 use super::output::{save_recording, send_layout};
@@ -125,20 +125,17 @@ fn scatter(
     labels.push(format!("{} →", names[0]));
     pos.push([0.0, -5.0]);
     labels.push(format!("↑ {}", names[1]));
-    rec.log_static(
-        format!("{base}/axes").as_str(),
-        &LineStrips2D::new(axes)
-            .with_colors([Color::from(palette::GREY)])
-            .with_radii([0.12]),
-    )?;
-    rec.log_static(
-        format!("{base}/axes/labels").as_str(),
-        &Points2D::new(pos)
-            .with_radii([0.01])
-            .with_labels(labels)
-            .with_colors([Color::from(palette::GREY)]),
-    )?;
-    Ok(())
+    super::output::Axes2D {
+        lines: axes,
+        pos,
+        labels,
+    }
+    .log(
+        rec,
+        base,
+        (Color::from(palette::GREY), 0.12),
+        Color::from(palette::GREY),
+    )
 }
 
 /// A value to three significant figures, for tick labels.

@@ -5,6 +5,7 @@
 //! θ1…θ2 counter-clockwise from O→A_i, toward the next pin B = A_{i+1}; the shoe swings out by
 //! turning clockwise about its pin. Nothing here knows about Rerun.
 
+use crate::units::m_to_mm;
 use std::f64::consts::PI;
 
 use crate::physics::Clutch;
@@ -63,18 +64,18 @@ impl ClutchDrawing {
     pub fn new(clutch: &Clutch) -> Self {
         let p = clutch.params();
         let g = p.geo_scale;
-        let a = clutch.pin_radius() * 1e3;
-        let r = clutch.drum_radius() * 1e3;
-        let cm_radius = p.shoe_cm_radius * g * 1e3;
-        let c = p.centrifugal_arm * g * 1e3;
+        let a = m_to_mm(clutch.pin_radius());
+        let r = m_to_mm(clutch.drum_radius());
+        let cm_radius = m_to_mm(p.shoe_cm_radius * g);
+        let c = m_to_mm(p.centrifugal_arm * g);
         let linkage = match p.spring_extension {
             SpringExtension::Linkage(link) => {
                 let ab = 2.0 * a * (PI / p.shoes as f64).sin();
                 let (la, lb, as2, l0) = (
-                    link.own_anchor * 1e3,
-                    link.neighbour_anchor * 1e3,
-                    link.pin_to_neighbour_anchor * 1e3,
-                    link.rest_length * 1e3,
+                    m_to_mm(link.own_anchor),
+                    m_to_mm(link.neighbour_anchor),
+                    m_to_mm(link.pin_to_neighbour_anchor),
+                    m_to_mm(link.rest_length),
                 );
                 let alpha = ((lb * lb + ab * ab - as2 * as2) / (2.0 * lb * ab))
                     .clamp(-1.0, 1.0)
@@ -91,10 +92,10 @@ impl ClutchDrawing {
             shoes: p.shoes as usize,
             pin_radius: a,
             drum_radius: r,
-            width: clutch.lining_width() * 1e3,
+            width: m_to_mm(clutch.lining_width()),
             lining: (p.lining_start, p.lining_end),
-            body_outer: (p.drum_radius - p.body_clearance) * g * 1e3,
-            lining_outer: (p.drum_radius - p.lining_gap) * g * 1e3,
+            body_outer: m_to_mm((p.drum_radius - p.body_clearance) * g),
+            lining_outer: m_to_mm((p.drum_radius - p.lining_gap) * g),
             cm_angle: (c / cm_radius).clamp(-1.0, 1.0).asin(),
             cm_radius,
             contact_rotation: clutch.contact_rotation(),
@@ -323,7 +324,7 @@ mod tests {
             let (s1, s2) = d.spring_anchors(0, phi);
             let len = (s2[0] - s1[0]).hypot(s2[1] - s1[1]);
             assert!(
-                (len - clutch.spring_length(phi) * 1e3).abs() < 1e-9,
+                (len - m_to_mm(clutch.spring_length(phi))).abs() < 1e-9,
                 "{len}"
             );
         }

@@ -168,7 +168,25 @@ pub fn log_heatmap(
             .with_colors([palette::NETWORK_BOUNDARY])
             .with_radii([0.9 * w as f32 / 200.0]),
     )?;
-    // Axes: ticks as line strips, values and names as labels.
+    log_axes(rec, base, grid)?;
+    log_legend(rec, base, w as f32, h as f32)?;
+    log_dots(rec, base, grid, dots)?;
+    let r = 0.6 * w as f32 / 200.0;
+    if let Some((pre, m, label)) = marked {
+        rec.log_static(
+            format!("{base}/this_design").as_str(),
+            &Points2D::new([grid.to_image(pre, m)])
+                .with_radii([3.0 * r])
+                .with_colors([Color::from_rgb(255, 200, 0)])
+                .with_labels([label]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The map's axes: ticks as line strips, values and names as labels.
+fn log_axes(rec: &RecordingStream, base: &str, grid: &ProbabilityGrid) -> anyhow::Result<()> {
+    let (w, h) = (grid.res_p, grid.res_m);
     let (wf, hf) = (w as f32, h as f32);
     let tick = 0.02 * wf;
     let mut lines = vec![vec![[0.0, hf], [wf, hf]], vec![[0.0, 0.0], [0.0, hf]]];
@@ -195,20 +213,17 @@ pub fn log_heatmap(
     ));
     pos.push([-5.0 * tick, -6.0 * tick]);
     labels.push("shoe mass m (kg)".into());
-    rec.log_static(
-        format!("{base}/axes").as_str(),
-        &LineStrips2D::new(lines)
-            .with_colors([Color::from_rgb(200, 200, 200)])
-            .with_radii([0.15 * wf / 200.0]),
-    )?;
-    rec.log_static(
-        format!("{base}/axes/labels").as_str(),
-        &Points2D::new(pos)
-            .with_radii([0.01])
-            .with_labels(labels)
-            .with_colors([Color::from_rgb(220, 220, 220)]),
-    )?;
-    // Colour legend: a horizontal bar under the axis title, 0 at the left, 1 at the right.
+    super::output::Axes2D { lines, pos, labels }.log(
+        rec,
+        base,
+        (Color::from_rgb(200, 200, 200), 0.15 * wf / 200.0),
+        Color::from_rgb(220, 220, 220),
+    )
+}
+
+/// The colour legend: a horizontal bar under the axis title, 0 at the left, 1 at the right.
+fn log_legend(rec: &RecordingStream, base: &str, wf: f32, hf: f32) -> anyhow::Result<()> {
+    let tick = 0.02 * wf;
     let bar_w = 64usize;
     let bar_rows = 8usize;
     let mut bar = Vec::with_capacity(bar_w * 3 * bar_rows);
@@ -240,48 +255,47 @@ pub fn log_heatmap(
         .with_radii([0.01])
         .with_labels(["p = 0", "p = 0.5", "p = 1"]),
     )?;
-    // Simulated designs: black engaged, white failed, red rings where the network is wrong.
+    Ok(())
+}
+
+/// The simulated designs: black engaged, white failed, red rings where the network is wrong.
+/// A kind of simulated design on the map: its entity, which dots, their radius and colour.
+type DotGroup = (&'static str, fn(&Dot) -> bool, f32, Color);
+
+fn log_dots(
+    rec: &RecordingStream,
+    base: &str,
+    grid: &ProbabilityGrid,
+    dots: &[Dot],
+) -> anyhow::Result<()> {
+    let wf = grid.res_p as f32;
     let r = 0.6 * wf / 200.0;
-    let (eng, fail): (Vec<&Dot>, Vec<&Dot>) = dots.iter().partition(|d| d.engaged);
-    rec.log_static(
-        format!("{base}/simulated/engaged").as_str(),
-        &Points2D::new(
-            eng.iter()
-                .map(|d| grid.to_image(d.point.preload, d.point.mass)),
-        )
-        .with_radii([r])
-        .with_colors([Color::from_rgb(0, 0, 0)]),
-    )?;
-    rec.log_static(
-        format!("{base}/simulated/not_engaged").as_str(),
-        &Points2D::new(
-            fail.iter()
-                .map(|d| grid.to_image(d.point.preload, d.point.mass)),
-        )
-        .with_radii([r])
-        .with_colors([Color::from_rgb(255, 255, 255)]),
-    )?;
-    let wrong: Vec<&Dot> = dots
-        .iter()
-        .filter(|d| (d.probability >= 0.5) != d.engaged)
-        .collect();
-    rec.log_static(
-        format!("{base}/simulated/misclassified").as_str(),
-        &Points2D::new(
-            wrong
-                .iter()
-                .map(|d| grid.to_image(d.point.preload, d.point.mass)),
-        )
-        .with_radii([2.5 * r])
-        .with_colors([Color::from_unmultiplied_rgba(255, 0, 0, 160)]),
-    )?;
-    if let Some((pre, m, label)) = marked {
+    let wrong = |d: &Dot| (d.probability >= 0.5) != d.engaged;
+    let groups: [DotGroup; 3] = [
+        ("engaged", |d| d.engaged, r, Color::from_rgb(0, 0, 0)),
+        (
+            "not_engaged",
+            |d| !d.engaged,
+            r,
+            Color::from_rgb(255, 255, 255),
+        ),
+        (
+            "misclassified",
+            wrong,
+            2.5 * r,
+            Color::from_unmultiplied_rgba(255, 0, 0, 160),
+        ),
+    ];
+    for (leaf, keep, radius, colour) in groups {
         rec.log_static(
-            format!("{base}/this_design").as_str(),
-            &Points2D::new([grid.to_image(pre, m)])
-                .with_radii([3.0 * r])
-                .with_colors([Color::from_rgb(255, 200, 0)])
-                .with_labels([label]),
+            format!("{base}/simulated/{leaf}").as_str(),
+            &Points2D::new(
+                dots.iter()
+                    .filter(|d| keep(d))
+                    .map(|d| grid.to_image(d.point.preload, d.point.mass)),
+            )
+            .with_radii([radius])
+            .with_colors([colour]),
         )?;
     }
     Ok(())

@@ -87,7 +87,11 @@ pub fn log_wear_profile(
         return Ok(());
     };
     let profile = crate::physics::WearProfile::of(&scenario.system.clutch, w.volume, 31);
-    let depth_um: Vec<f64> = profile.depth.iter().map(|d| d * 1e6).collect();
+    let depth_um: Vec<f64> = profile
+        .depth
+        .iter()
+        .map(|d| crate::units::m_to_um(*d))
+        .collect();
     let angle_deg: Vec<f64> = profile.angle.iter().map(|a| a.to_degrees()).collect();
     let width = (angle_deg[1] - angle_deg[0]) * 0.8;
     rec.log_static(

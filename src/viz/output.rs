@@ -320,3 +320,40 @@ pub fn send_layout_with(
     rec.send_blueprint(messages, activation);
     Ok(())
 }
+
+/// Lines and labels of a 2D drawing's axes.
+pub struct Axes2D {
+    /// Axis and tick lines.
+    pub lines: Vec<Vec<[f32; 2]>>,
+    /// Where each label sits.
+    pub pos: Vec<[f32; 2]>,
+    /// Tick values and axis names.
+    pub labels: Vec<String>,
+}
+
+impl Axes2D {
+    /// Logs the lines under `{base}/axes` (`line` colour, `radius` wide) and the labels under
+    /// `{base}/axes/labels`.
+    pub fn log(
+        self,
+        rec: &RecordingStream,
+        base: &str,
+        (line, radius): (rerun::Color, f32),
+        label: rerun::Color,
+    ) -> anyhow::Result<()> {
+        rec.log_static(
+            format!("{base}/axes").as_str(),
+            &rerun::LineStrips2D::new(self.lines)
+                .with_colors([line])
+                .with_radii([radius]),
+        )?;
+        rec.log_static(
+            format!("{base}/axes/labels").as_str(),
+            &rerun::Points2D::new(self.pos)
+                .with_radii([0.01])
+                .with_labels(self.labels)
+                .with_colors([label]),
+        )?;
+        Ok(())
+    }
+}

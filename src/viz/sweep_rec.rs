@@ -463,52 +463,14 @@ fn log_all(
         let Some(s) = surface(rows, config, scale) else {
             continue;
         };
-        // One tab set per configuration, the full-engagement map in front.
-        let mut tabs: Vec<rerun::blueprint::ContainerLike> = Vec::new();
-        let fmap = format!("sweep/{config}/full_engagement_map");
-        log_map(rec, &fmap, &s, &s.full, range, "rpm")?;
-        tabs.push(
-            Spatial2DView::new(format!("{config}: full-engagement speed (rpm)"))
-                .with_origin(fmap.as_str())
-                .into(),
-        );
-        // The source's Figures 6 and 7 as lines: lock-up speed over preload, one line per mass.
-        let lines = format!("sweep/{config}/lockup_lines");
-        log_lockup_lines(rec, &lines, &s, range)?;
-        tabs.push(
-            Spatial2DView::new(format!(
-                "{config}: lock-up speed over preload, a line per shoe mass ({} to {} kg, blue to yellow)",
-                s.masses.first().copied().unwrap_or_default(),
-                s.masses.last().copied().unwrap_or_default()
-            ))
-            .with_origin(lines.as_str())
-            .into(),
-        );
-        let base = format!("sweep/{config}/surface3d");
-        rec.log_static(base.as_str(), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
-        log_surface(rec, &base, &s, range)?;
-        tabs.push(
-            Spatial3DView::new(format!("{config}: full-engagement speed in 3D"))
-                .with_origin(base.as_str())
-                .into(),
-        );
-        let cmap = format!("sweep/{config}/contact_speed_map");
-        log_map(rec, &cmap, &s, &s.contact, crange, "rpm")?;
-        tabs.push(
-            Spatial2DView::new(format!("{config}: contact speed (rpm)"))
-                .with_origin(cmap.as_str())
-                .into(),
-        );
-        if let Some(trange) = temperature_range {
-            let tmap = format!("sweep/{config}/drum_peak_temperature_map");
-            log_map(rec, &tmap, &s, &s.drum_peak, trange, "°C")?;
-            tabs.push(
-                Spatial2DView::new(format!("{config}: drum peak temperature (°C)"))
-                    .with_origin(tmap.as_str())
-                    .into(),
-            );
-        }
-        columns.push(rerun::blueprint::Tabs::new(tabs).into());
+        columns.push(config_tabs(
+            rec,
+            config,
+            &s,
+            range,
+            crange,
+            temperature_range,
+        )?);
     }
     let engaged = full.len();
     let preloads = unique(rows.iter().map(|r| r.point.preload).collect());
@@ -558,6 +520,64 @@ fn log_all(
             .with_row_shares([1.3, 6.0]),
         ),
     )
+}
+
+/// One configuration's tab set, the full-engagement map in front: the source's Figures 6 and
+/// 7 as lines, the map in 3D, the contact speed and (with thermal nodes) the drum peak
+/// temperature. The colour ranges are shared by the configurations.
+fn config_tabs(
+    rec: &RecordingStream,
+    config: Configuration,
+    s: &Surface,
+    range: (f64, f64),
+    crange: (f64, f64),
+    temperature_range: Option<(f64, f64)>,
+) -> anyhow::Result<rerun::blueprint::ContainerLike> {
+    let mut tabs: Vec<rerun::blueprint::ContainerLike> = Vec::new();
+    let fmap = format!("sweep/{config}/full_engagement_map");
+    log_map(rec, &fmap, s, &s.full, range, "rpm")?;
+    tabs.push(
+        Spatial2DView::new(format!("{config}: full-engagement speed (rpm)"))
+            .with_origin(fmap.as_str())
+            .into(),
+    );
+    // The source's Figures 6 and 7 as lines: lock-up speed over preload, one line per mass.
+    let lines = format!("sweep/{config}/lockup_lines");
+    log_lockup_lines(rec, &lines, s, range)?;
+    tabs.push(
+        Spatial2DView::new(format!(
+            "{config}: lock-up speed over preload, a line per shoe mass ({} to {} kg, blue to yellow)",
+            s.masses.first().copied().unwrap_or_default(),
+            s.masses.last().copied().unwrap_or_default()
+        ))
+        .with_origin(lines.as_str())
+        .into(),
+    );
+    let base = format!("sweep/{config}/surface3d");
+    rec.log_static(base.as_str(), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    log_surface(rec, &base, s, range)?;
+    tabs.push(
+        Spatial3DView::new(format!("{config}: full-engagement speed in 3D"))
+            .with_origin(base.as_str())
+            .into(),
+    );
+    let cmap = format!("sweep/{config}/contact_speed_map");
+    log_map(rec, &cmap, s, &s.contact, crange, "rpm")?;
+    tabs.push(
+        Spatial2DView::new(format!("{config}: contact speed (rpm)"))
+            .with_origin(cmap.as_str())
+            .into(),
+    );
+    if let Some(trange) = temperature_range {
+        let tmap = format!("sweep/{config}/drum_peak_temperature_map");
+        log_map(rec, &tmap, s, &s.drum_peak, trange, "°C")?;
+        tabs.push(
+            Spatial2DView::new(format!("{config}: drum peak temperature (°C)"))
+                .with_origin(tmap.as_str())
+                .into(),
+        );
+    }
+    Ok(rerun::blueprint::Tabs::new(tabs).into())
 }
 
 /// Lock-up speed over preload, one line per shoe mass (a gap where a design does not lock up),
