@@ -5,6 +5,7 @@
 use super::raw::raw_table;
 use super::schema::Kind::{Number, Text};
 use super::{Checker, RecordSettings, SceneError};
+use crate::sim::integrator::Method;
 use crate::sim::{FrameRate, SimOptions};
 
 raw_table! {
@@ -14,6 +15,7 @@ raw_table! {
         relative_tolerance: Number => Option<f64>,
         absolute_tolerance: Number => Option<f64>,
         max_step_s: Number => Option<f64>,
+        method: Text => Option<String>,
     }
 }
 
@@ -62,6 +64,7 @@ pub(super) fn sim(
     if cycle {
         o.tolerances.rtol = CYCLE_RELATIVE_TOLERANCE;
     }
+    o.method = Method::for_drive(cycle);
     o.duration = ck.limit(T, DURATION_S, s.duration_s.unwrap_or(o.duration))?;
     if let Some(v) = ck.given(T, RELATIVE_TOLERANCE, s.relative_tolerance)? {
         o.tolerances.rtol = v;
@@ -78,6 +81,18 @@ pub(super) fn sim(
     if let Some(v) = ck.given(T, max_step, s.max_step_s)? {
         o.tolerances.max_step = v;
     }
+    o.method = match s.method.as_deref() {
+        None => o.method,
+        Some("dop853") => Method::Dop853,
+        Some("dopri5") => Method::Dopri5,
+        Some(other) => {
+            return Err(ck.error(
+                T,
+                "method",
+                format!("{other:?}: allowed \"dop853\" or \"dopri5\""),
+            ));
+        }
+    };
     Ok(o)
 }
 

@@ -9,6 +9,13 @@ use super::model::{Ctx, Mode, Model, sign};
 use super::state::{self as st, State};
 use crate::units::{m_s_to_km_h, rad_s_to_rpm};
 
+/// How far below the release speed the shoes leave the drum, as a share of it (0.2 mrpm at
+/// the source's 2025 rpm). At the release speed itself the clutch carries no torque, so a
+/// coasting input with the motor off approaches that speed for ever: an equilibrium on the
+/// guard, which rounding (or the integrator's error) would otherwise cross at a time of its
+/// choosing, seconds early. Below the release speed the shoes carry no torque either way.
+pub const RELEASE_BAND: f64 = 1e-7;
+
 /// Speeds that differ by less than this share of the larger are the same (a located lock-up or
 /// downshift equalises them; more would lose energy).
 const SPEED_MATCH: f64 = 1e-9;
@@ -75,7 +82,7 @@ impl DrivetrainGuard {
                 let clutch = &m.sys.clutch;
                 let w_s = m.carrier_speed(y);
                 if ctx.on_drum {
-                    w_s - clutch.release_speed()
+                    w_s - clutch.release_speed() * (1.0 - RELEASE_BAND)
                 } else {
                     clutch.contact_speed() - w_s
                 }

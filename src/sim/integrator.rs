@@ -6,6 +6,9 @@
 //! stay zero at no measurable cost; a runtime bound on them made the stepper 1.8 times as many
 //! instructions). The caller owns the step loop, so it can clip steps at breakpoints and locate
 //! events on the dense output.
+//!
+//! [`Step`] (an accepted step and its continuous extension) and [`Stepper`] (either pair behind
+//! one interface) are shared with the 8(5,3) pair of [`super::dop853`], the runs' default.
 
 /// The components of a state of size `N` that the step-size control measures, summed in the
 /// order given (the others ride along).
@@ -92,7 +95,10 @@ pub struct Step<const N: usize> {
     pub y1: [f64; N],
     /// Derivative at the end of the step (reused as the next step's first stage).
     pub f1: [f64; N],
-    rcont: [[f64; N]; 5],
+    /// The continuous extension's coefficients (the 5th-order pair's use the first five).
+    rcont: [[f64; N]; 8],
+    /// Whether `rcont` is built (the 8th-order pair builds it only when asked).
+    dense: bool,
 }
 
 impl<const N: usize> Step<N> {
@@ -104,8 +110,33 @@ impl<const N: usize> Step<N> {
             end: t0 + h,
             y1: y,
             f1: [0.0; N],
-            rcont: [y, [0.0; N], [0.0; N], [0.0; N], [0.0; N]],
+            rcont: std::array::from_fn(|k| if k == 0 { y } else { [0.0; N] }),
+            dense: true,
         }
+    }
+
+    /// A step whose continuous extension is not built yet ([`Step::set_dense`]).
+    pub(super) fn without_dense(t0: f64, h: f64, y1: [f64; N], f1: [f64; N]) -> Self {
+        Step {
+            t0,
+            h,
+            end: t0 + h,
+            y1,
+            f1,
+            rcont: [[0.0; N]; 8],
+            dense: false,
+        }
+    }
+
+    /// Whether the continuous extension is built ([`Step::at`] needs it).
+    pub fn has_dense(&self) -> bool {
+        self.dense
+    }
+
+    /// Sets the continuous extension's coefficients.
+    pub(super) fn set_dense(&mut self, rcont: [[f64; N]; 8]) {
+        self.rcont = rcont;
+        self.dense = true;
     }
 
     /// End time, s.
@@ -119,12 +150,17 @@ impl<const N: usize> Step<N> {
         self.end = t;
     }
 
-    /// The dense-output state at time t inside the step.
+    /// The dense-output state at time t inside the step: Hairer's nested form, of which the
+    /// 5th-order pair's quartic is the first five terms.
     pub fn at(&self, t: f64) -> [f64; N] {
+        debug_assert!(self.dense, "the step's dense output is not built");
         let s = ((t - self.t0) / self.h).clamp(0.0, 1.0);
         let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5] = &self.rcont;
-        std::array::from_fn(|i| r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i]))))
+        let [r1, r2, r3, r4, r5, r6, r7, r8] = &self.rcont;
+        std::array::from_fn(|i| {
+            let tail = r5[i] + s * (r6[i] + s1 * (r7[i] + s * r8[i]));
+            r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * tail)))
+        })
     }
 }
 
@@ -179,7 +215,7 @@ pub struct StepTooSmall {
 }
 
 /// y + h·Σ c·k.
-fn axpy<const N: usize, const K: usize>(
+pub(super) fn axpy<const N: usize, const K: usize>(
     y: &[f64; N],
     h: f64,
     terms: [(f64, &[f64; N]); K],
@@ -278,7 +314,7 @@ impl<const N: usize> Dopri5<N> {
             };
             if err <= 1.0 {
                 self.h = (h * factor).min(self.tol.max_step);
-                let mut rcont = [[0.0; N]; 5];
+                let mut rcont = [[0.0; N]; 8];
                 for i in 0..N {
                     let ydiff = y1[i] - y[i];
                     let bspl = h * k1[i] - ydiff;
@@ -301,10 +337,136 @@ impl<const N: usize> Dopri5<N> {
                     y1,
                     f1: k7,
                     rcont,
+                    dense: true,
                 });
             }
             self.rejected += 1;
             h *= factor.min(1.0);
+        }
+    }
+}
+
+/// Which Runge–Kutta pair a run integrates with. Scenes choose by their drive
+/// ([`Method::for_drive`]) unless `[sim] method` says otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Dormand–Prince 5(4) ([`Dopri5`]), 6 evaluations a step.
+    #[default]
+    Dopri5,
+    /// Dormand–Prince 8(5,3) ([`super::dop853::Dop853`]), 12 a step and 3 more for a dense
+    /// output.
+    Dop853,
+}
+
+impl Method {
+    /// The default pair for a drive: the 8(5,3) pair for a drive cycle (a 600 s ride at rtol
+    /// 5e-10: a third of the 5(4) pair's steps, 30 % fewer instructions, events 10 times
+    /// closer to a tight reference), the 5(4) pair for a launch or the source's phases (short
+    /// runs whose many located events each cost the 8(5,3) pair a dense output: 30 % more
+    /// instructions on the scooter's launch).
+    pub fn for_drive(cycle: bool) -> Self {
+        if cycle {
+            Method::Dop853
+        } else {
+            Method::Dopri5
+        }
+    }
+
+    /// Its name in scene files (`[sim] method`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        }
+    }
+}
+
+/// Either stepper, behind one interface.
+#[derive(Debug, Clone)]
+pub enum Stepper<const N: usize> {
+    /// The 5(4) pair.
+    Dopri5(Dopri5<N>),
+    /// The 8(5,3) pair.
+    Dop853(super::dop853::Dop853<N>),
+}
+
+impl<const N: usize> Stepper<N> {
+    /// A stepper of `method` that starts with step `h0`.
+    pub fn new(method: Method, tol: Tolerances, h0: f64) -> Self {
+        match method {
+            Method::Dopri5 => Stepper::Dopri5(Dopri5::new(tol, h0)),
+            Method::Dop853 => Stepper::Dop853(super::dop853::Dop853::new(tol, h0)),
+        }
+    }
+
+    /// One accepted step ([`Dopri5::step`]); its dense output may still be missing
+    /// ([`Stepper::dense`]).
+    pub fn step(
+        &mut self,
+        f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N],
+        t: f64,
+        y: &[f64; N],
+        f0: &[f64; N],
+        h_limit: f64,
+    ) -> Result<Step<N>, StepTooSmall> {
+        match self {
+            Stepper::Dopri5(s) => s.step(f, t, y, f0, h_limit),
+            Stepper::Dop853(s) => s.step(f, t, y, f0, h_limit),
+        }
+    }
+
+    /// Builds the dense output of the last step taken, if it lacks one.
+    pub fn dense(&mut self, f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N], step: &mut Step<N>) {
+        if let Stepper::Dop853(s) = self {
+            s.dense(f, step);
+        }
+    }
+
+    /// The step size to try next, s.
+    pub fn h(&self) -> f64 {
+        match self {
+            Stepper::Dopri5(s) => s.h,
+            Stepper::Dop853(s) => s.h,
+        }
+    }
+
+    /// Sets the step size to try next.
+    pub fn set_h(&mut self, h: f64) {
+        match self {
+            Stepper::Dopri5(s) => s.h = h,
+            Stepper::Dop853(s) => s.h = h,
+        }
+    }
+
+    /// Derivatives evaluated and steps rejected so far.
+    pub fn counts(&self) -> (u64, u64) {
+        match self {
+            Stepper::Dopri5(s) => (s.evaluations, s.rejected),
+            Stepper::Dop853(s) => (s.evaluations, s.rejected),
+        }
+    }
+
+    /// Counts a step the caller threw away after the stepper accepted it.
+    pub fn note_rejected(&mut self) {
+        match self {
+            Stepper::Dopri5(s) => s.rejected += 1,
+            Stepper::Dop853(s) => s.rejected += 1,
+        }
+    }
+
+    /// Sets the components the error estimate controls.
+    pub fn set_components(&mut self, c: Components<N>) {
+        match self {
+            Stepper::Dopri5(s) => s.components = c,
+            Stepper::Dop853(s) => s.components = c,
+        }
+    }
+
+    /// The solver trace's attempts, when it is on.
+    pub fn attempts(&mut self) -> &mut Option<Vec<Attempt>> {
+        match self {
+            Stepper::Dopri5(s) => &mut s.attempts,
+            Stepper::Dop853(s) => &mut s.attempts,
         }
     }
 }

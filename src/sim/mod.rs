@@ -9,6 +9,7 @@
 //! The simulator knows nothing of Rerun or threads: it writes [`Frame`]s and [`Event`]s to a
 //! [`FrameSink`].
 
+pub mod dop853;
 mod drivetrain;
 mod frames;
 mod guards;
@@ -27,7 +28,7 @@ pub use shifts::{ShiftSummary, Stat};
 pub use sink::{FrameSink, NullSink, SinkClosed, VecSink};
 
 use crate::physics::{Clutch, Configuration, Drive, Gearbox, ShoeAction, Thermal};
-use integrator::Tolerances;
+use integrator::{Method, Tolerances};
 
 /// Everything physical about one run.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,6 +78,8 @@ pub struct SimOptions {
     pub stop_at_full_engagement: bool,
     /// Frame sampling, used only if the sink wants frames.
     pub frames: FrameRate,
+    /// The Runge–Kutta pair.
+    pub method: Method,
 }
 
 impl Default for SimOptions {
@@ -90,6 +93,7 @@ impl Default for SimOptions {
             },
             stop_at_full_engagement: false,
             frames: FrameRate::default(),
+            method: Method::default(),
         }
     }
 }

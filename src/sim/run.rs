@@ -3,7 +3,7 @@
 
 use super::frames::FrameSampler;
 use super::guards::{Guard, GuardValues, MAX_SETTLE, PRECEDENCE};
-use super::integrator::{self, Dopri5, Step, locate_root_traced};
+use super::integrator::{self, Step, Stepper, locate_root_traced};
 use super::model::{Ctx, Mode, Model, sign};
 use super::shifts::ShiftTracker;
 use super::state::{self as st, State};
@@ -211,6 +211,36 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
     Ok(())
 }
 
+/// The thermal nodes whose peaks are located inside steps: drum, shoes.
+const PEAK_NODES: [usize; 2] = [st::DRUM_T, st::LINING_T];
+
+/// The largest value of `g` on [a, b] where it rises and then falls: 60 golden-section
+/// iterations, to 3e-13 of the interval whatever its size (`g` is a step's dense output, cheap
+/// to evaluate).
+pub(super) fn interior_max(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    const INV_PHI: f64 = 0.618_033_988_749_894_9;
+    let (mut lo, mut hi) = (a, b);
+    let mut x1 = hi - INV_PHI * (hi - lo);
+    let mut x2 = lo + INV_PHI * (hi - lo);
+    let (mut g1, mut g2) = (g(x1), g(x2));
+    for _ in 0..60 {
+        if g1 < g2 {
+            lo = x1;
+            x1 = x2;
+            g1 = g2;
+            x2 = lo + INV_PHI * (hi - lo);
+            g2 = g(x2);
+        } else {
+            hi = x2;
+            x2 = x1;
+            g2 = g1;
+            x1 = hi - INV_PHI * (hi - lo);
+            g1 = g(x1);
+        }
+    }
+    g1.max(g2)
+}
+
 /// The temperature at which a run stops: 1500 °C, K.
 const MELT_K: f64 = 1500.0 + 273.15;
 
@@ -268,7 +298,7 @@ type LocatedRoot<'s> = (f64, Guard, &'s Step<{ st::N }>, Vec<(f64, f64)>);
 
 /// What the step loop carries from one step to the next besides the run's own state.
 struct Loop {
-    stepper: Dopri5<{ st::N }>,
+    stepper: Stepper<{ st::N }>,
     breakpoints: Vec<f64>,
     next_break: usize,
     /// The guards at the current state, kept from the last step's end while nothing changed.
@@ -450,11 +480,11 @@ impl Run<'_> {
     }
 
     fn step_loop(&mut self, sink: &mut dyn FrameSink) -> Result<StopReason, Interrupt> {
-        let mut stepper = Dopri5::new(self.opts.tolerances, 1e-4);
-        stepper.components = self.model.layout();
+        let mut stepper = Stepper::new(self.opts.method, self.opts.tolerances, 1e-4);
+        stepper.set_components(self.model.layout());
         let tracing = sink.wants_solver_trace();
         if tracing {
-            stepper.attempts = Some(Vec::new());
+            *stepper.attempts() = Some(Vec::new());
         }
         let mut lp = Loop {
             stepper,
@@ -471,8 +501,7 @@ impl Run<'_> {
             at_instant: 0,
         };
         let result = self.steps_until_stop(sink, &mut lp);
-        self.rejected = lp.stepper.rejected;
-        self.evaluations = lp.stepper.evaluations;
+        (self.evaluations, self.rejected) = lp.stepper.counts();
         let stop = result?;
         self.flush_all(sink)?;
         Ok(stop)
@@ -546,21 +575,20 @@ impl Run<'_> {
         // grows to is not the one the mechanics resumes with, so the steps and events after it
         // are those of a rest skipped.
         match (resting, lp.rest_h) {
-            (true, None) => lp.rest_h = Some(lp.stepper.h),
+            (true, None) => lp.rest_h = Some(lp.stepper.h()),
             (false, Some(h)) => {
-                lp.stepper.h = h;
+                lp.stepper.set_h(h);
                 lp.rest_h = None;
             }
             _ => {}
         }
         let ctx = self.ctx;
-        let step = {
-            let model = &self.model;
-            let mut f = |t: f64, y: &State| model.rhs(&ctx, t, y);
-            lp.stepper
-                .step(&mut f, self.t, &self.y, &lp.f0, t_end - self.t)
-                .map_err(|e| SimError::StepTooSmall { t: e.t, h: e.h })?
-        };
+        let model = &self.model;
+        let mut f = |t: f64, y: &State| model.rhs(&ctx, t, y);
+        let mut step = lp
+            .stepper
+            .step(&mut f, self.t, &self.y, &lp.f0, t_end - self.t)
+            .map_err(|e| SimError::StepTooSmall { t: e.t, h: e.h })?;
         self.steps += 1;
         if self.steps > MAX_STEPS {
             return Err(SimError::StepLimit {
@@ -579,6 +607,28 @@ impl Run<'_> {
         if !lp.guards_valid {
             self.model.guards(&ctx, self.t, &self.y, &mut lp.g0);
         }
+        let mut g1s = [0.0; PRECEDENCE.len()];
+        self.model.guards(&ctx, step.t1(), &step.y1, &mut g1s);
+        // A step over which the slip heat falls and no guard crosses has passed a slip
+        // reversal that its ends do not show (the slip went through zero and back): it is
+        // retried at half its length until the reversal shows at an end, where the lock-up
+        // guard locates it.
+        let (q0, q1) = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
+        let crosses = g1s.iter().any(|g| *g <= 0.0);
+        if !crosses && q1 < q0 - 1e-9 * q0.abs().max(1.0) && step.h > 1e-9 {
+            lp.stepper.set_h(0.5 * step.h);
+            lp.stepper.note_rejected();
+            self.steps -= 1;
+            return Ok(None);
+        }
+        // A thermal node that turns from warming to cooling within the step peaks inside it.
+        let heat = self.model.heat.is_some();
+        let turns = PEAK_NODES.map(|i| heat && lp.f0[i] > 0.0 && step.f1[i] <= 0.0);
+        // The dense output only where something reads inside the step: a guard at or below
+        // zero at its end (a crossing to locate), a node's peak, the frames, the solver trace.
+        if self.frames.is_some() || lp.tracing || crosses || turns.contains(&true) {
+            lp.stepper.dense(&mut f, &mut step);
+        }
         let g_start = lp.g0;
         if lp.spent_at.is_some_and(|t| t != self.t) {
             lp.spent_at = None;
@@ -587,12 +637,12 @@ impl Run<'_> {
         let crossing = self.first_crossing(
             &ctx,
             &step,
-            &mut lp.g0,
+            (&mut lp.g0, &g1s),
             &lp.spent,
             lp.tracing.then_some(&mut lp.root_trace),
         );
         if lp.tracing {
-            let attempts = lp.stepper.attempts.as_mut().map(std::mem::take);
+            let attempts = lp.stepper.attempts().as_mut().map(std::mem::take);
             self.trace_step(
                 sink,
                 &ctx,
@@ -606,7 +656,7 @@ impl Run<'_> {
         if let Some((t_root, _)) = crossing {
             taken.truncate(t_root);
         }
-        self.account(&ctx, &taken)?;
+        self.account(&ctx, &taken, &turns)?;
         let Some((t_root, guard)) = crossing else {
             self.t = step.t1();
             self.y = step.y1;
@@ -618,6 +668,19 @@ impl Run<'_> {
             }
             return Ok(None);
         };
+        self.take_crossing(sink, lp, (&step, taken), (ctx, t_root, guard))
+    }
+
+    /// The step cut at a guard crossing (`taken`, ending at `t_root`): its frames, the
+    /// transition, and what settles after it at the same instant. Crossings at one instant
+    /// that keep changing the context are counted and refused past [`MAX_SETTLE`].
+    fn take_crossing(
+        &mut self,
+        sink: &mut dyn FrameSink,
+        lp: &mut Loop,
+        (step, taken): (&Step<{ st::N }>, Step<{ st::N }>),
+        (ctx, t_root, guard): (Ctx, f64, Guard),
+    ) -> Result<Option<StopReason>, Interrupt> {
         if let Some(fs) = &mut self.frames
             && t_root > step.t0
         {
@@ -656,7 +719,12 @@ impl Run<'_> {
 
     /// Bookkeeping over an accepted stretch: slip time, and the largest trace error (sampled
     /// at every step's end and every event).
-    fn account(&mut self, ctx: &Ctx, step: &Step<{ st::N }>) -> Result<(), SimError> {
+    fn account(
+        &mut self,
+        ctx: &Ctx,
+        step: &Step<{ st::N }>,
+        turns: &[bool; 2],
+    ) -> Result<(), SimError> {
         check_invariants(&self.y, step, ctx.backward)?;
         let dt = step.t1() - step.t0;
         if ctx.backward {
@@ -668,7 +736,7 @@ impl Run<'_> {
         if let Some(r) = self.model.rider(ctx, step.t1(), &step.y1) {
             self.max_error = self.max_error.max(r.error.abs());
         }
-        self.track_peaks(ctx, step);
+        self.track_peaks(ctx, step, turns);
         // The friction interface runs hotter than the drum: where it passes 1500 °C the wear
         // law (doubling every 30 K) has long stopped meaning anything.
         if self.peaks.2 > MELT_K {
@@ -698,7 +766,7 @@ impl Run<'_> {
 
     /// The peaks at a step's end. The interface needs the slip heat there: a whole step's
     /// end derivative has it; a step cut at an event asks the model.
-    fn track_peaks(&mut self, ctx: &Ctx, step: &Step<{ st::N }>) {
+    fn track_peaks(&mut self, ctx: &Ctx, step: &Step<{ st::N }>, turns: &[bool; 2]) {
         if self.model.heat.is_some() {
             let y = &step.y1;
             let p = if step.t1() == step.t0 + step.h {
@@ -707,9 +775,18 @@ impl Run<'_> {
                 self.model.dynamics(ctx, step.t1(), y).tau_c * (y[st::OMEGA1] - y[st::OMEGA2])
             };
             let ti = self.model.interface_temperature(y, p);
+            // A node that turned within the step: its maximum on the dense output.
+            let [drum, shoe] = [0, 1].map(|k| {
+                let i = PEAK_NODES[k];
+                if turns[k] {
+                    interior_max(|t| step.at(t)[i], step.t0, step.t1())
+                } else {
+                    f64::NEG_INFINITY
+                }
+            });
             for peaks in [&mut self.peaks, &mut self.lap.peaks] {
-                peaks.0 = peaks.0.max(y[st::DRUM_T]);
-                peaks.1 = peaks.1.max(y[st::LINING_T]);
+                peaks.0 = peaks.0.max(y[st::DRUM_T]).max(drum);
+                peaks.1 = peaks.1.max(y[st::LINING_T]).max(shoe);
                 peaks.2 = peaks.2.max(ti);
             }
         }
@@ -726,15 +803,13 @@ impl Run<'_> {
         &self,
         ctx: &Ctx,
         step: &Step<{ st::N }>,
-        g0: &mut GuardValues,
+        (g0, g1s): (&mut GuardValues, &GuardValues),
         skip: &[Guard],
         mut trace: Option<&mut Vec<(f64, f64)>>,
     ) -> Option<(f64, Guard)> {
         let m = &self.model;
         let mut first: Option<(f64, Guard)> = None;
-        let mut g1s = [0.0; PRECEDENCE.len()];
         let mut iterations = Vec::new();
-        m.guards(ctx, step.t1(), &step.y1, &mut g1s);
         for (k, guard) in PRECEDENCE.into_iter().enumerate() {
             let g = |s: f64| {
                 let t = step.t0 + s * step.h;
@@ -777,7 +852,7 @@ impl Run<'_> {
                 }
             }
         }
-        *g0 = g1s;
+        *g0 = *g1s;
         first
     }
 

@@ -326,7 +326,9 @@ fn hysteresis_releases_the_shoes_below_the_contact_speed() {
         .find(|e| e.kind == EventKind::ShoeRelease)
         .expect("release");
     assert!(release.input_speed < contact.input_speed - 1.0);
-    assert!((release.input_speed - s.system.clutch.release_speed()).abs() < 1e-6);
+    // The shoes leave 1e-7 of the release speed below it (the release band).
+    let leave = s.system.clutch.release_speed() * (1.0 - crate::sim::drivetrain::RELEASE_BAND);
+    assert!((release.input_speed - leave).abs() < 1e-6);
 }
 
 #[test]
@@ -464,7 +466,9 @@ fn a_held_input_is_released_when_the_drive_torque_returns() {
 }
 
 /// The events of two shipped scenes, to the last bit, as they were before the drive-cycle and
-/// structure work: a change here is numerical drift, not a refactoring.
+/// structure work: a change here is numerical drift, not a refactoring. One moved on purpose:
+/// the paper's shoe release, 1.3e-7 s later since the shoes leave 1e-7 of the release speed
+/// below it (the release band; it was 15.725789610893406 s).
 #[test]
 fn shipped_scene_events_are_bit_for_bit_unchanged() {
     let expected: [(&str, &[(&str, f64)]); 2] = [
@@ -476,7 +480,7 @@ fn shipped_scene_events_are_bit_for_bit_unchanged() {
                 ("lock_up", 7.612060439744912),
                 ("break_away", 11.93793613421622),
                 ("downshift", 12.803280464586951),
-                ("shoe_release", 15.725789610893406),
+                ("shoe_release", 15.725789741176905),
                 ("operating_limit", 16.0),
             ],
         ),
@@ -1442,10 +1446,12 @@ fn steps_that_add_up_an_ulp_short_of_a_breakpoint_arrive_there() {
 }
 
 /// Found by fuzzing the overrides: with the rubber block released in contact, WMTC part 1 in A
-/// reached an instant (t = 116.04 s) where the contact and release transitions undo each other
-/// at the start of every step, and the run looped for ever. It now stops there and says why.
+/// reached an instant (t = 116.04 s) where the contact and release transitions undid each
+/// other at the start of every step, and the run looped for ever; it then stopped there and
+/// said why (`MAX_SETTLE`). The release band puts the release below the contact speed, so
+/// the shoes touch at 116.036 s and the ride goes on with its energy closed.
 #[test]
-fn transitions_that_undo_each_other_stop_the_run_instead_of_hanging() {
+fn transitions_that_undid_each_other_now_separate() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/wmtc_part1_config_a.toml");
     let s = Scenario::load(
         &path,
@@ -1455,10 +1461,15 @@ fn transitions_that_undo_each_other_stop_the_run_instead_of_hanging() {
         ],
     )
     .expect("valid");
-    let e = simulate(&s.system, &s.sim, &mut NullSink).expect_err("cannot settle");
+    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("runs through");
+    assert_eq!(r.end_time, 120.0);
+    assert!(r.energy.closes());
     assert!(
-        matches!(e, SimError::OutsideModel { t, .. } if (t - 116.0357).abs() < 1e-3),
-        "{e}"
+        r.events
+            .iter()
+            .any(|e| e.kind == EventKind::ShoeContact && (e.t - 116.0357).abs() < 1e-3),
+        "{:?}",
+        r.events
     );
 }
 
@@ -1477,4 +1488,70 @@ fn a_drum_that_would_melt_stops_the_run_with_its_reason() {
         matches!(&e, SimError::OutsideModel { what, .. } if what.contains("1500 °C")),
         "{e}"
     );
+}
+
+/// The default ride against a tight reference of the same model (rtol and atol 1e-12): the
+/// same events in the same order, each within 1e-6 s, and the ride's integrals and the nodes'
+/// located peaks to 1e-7 of the reference (the interface peak, sampled at step ends and
+/// events, is not among them: it is good to about 5e-5).
+#[test]
+fn the_default_ride_matches_a_tight_reference() {
+    for name in [
+        "wmtc_part1_config_a.toml",
+        "wmtc_part1_config_b.toml",
+        "paper_config_b.toml",
+    ] {
+        let ride = run(&scene(name));
+        let reference = run(&with_sets(
+            name,
+            &[
+                "sim.relative_tolerance=1e-12",
+                "sim.absolute_tolerance=1e-12",
+            ],
+        ));
+        assert_eq!(kinds(&ride), kinds(&reference), "{name}");
+        for (a, b) in ride.events.iter().zip(&reference.events) {
+            assert!(
+                (a.t - b.t).abs() < 1e-6,
+                "{name} {}: {} vs {}",
+                a.kind.name(),
+                a.t,
+                b.t
+            );
+        }
+        let (th, tr) = (
+            ride.thermal.expect("thermal"),
+            reference.thermal.expect("thermal"),
+        );
+        let mut figures = vec![
+            ("input work", ride.energy.input, reference.energy.input),
+            (
+                "clutch heat",
+                ride.energy.clutch_heat,
+                reference.energy.clutch_heat,
+            ),
+            ("load work", ride.energy.load, reference.energy.load),
+            ("cooled", th.cooled, tr.cooled),
+            ("drum peak", th.drum_peak, tr.drum_peak),
+            ("shoe peak", th.shoe_peak, tr.shoe_peak),
+        ];
+        if let (Some(c), Some(cr)) = (&ride.cycle, &reference.cycle) {
+            figures.push(("slip time", c.slip_time, cr.slip_time));
+            figures.push(("brake work", c.brake_work, cr.brake_work));
+        }
+        for (what, x, r) in figures {
+            assert!((x - r).abs() <= 1e-7 * r.abs(), "{name} {what}: {x} vs {r}");
+        }
+    }
+}
+
+/// The peak search on a step's dense output ends after its fixed iterations on any interval,
+/// also one narrower than the floating-point spacing of its times (a tolerance on the width
+/// once looped for ever at t = 400 s), and finds the maximum of a parabola.
+#[test]
+fn the_peak_search_ends_and_finds_the_maximum() {
+    let m = super::run::interior_max(|t| 3.0 - (t - 400.3).powi(2), 400.0, 401.0);
+    assert!((m - 3.0).abs() < 1e-12, "{m}");
+    let tiny = super::run::interior_max(|t| t, 400.0, 400.0 + 1e-13);
+    assert!((400.0..=400.0 + 1e-13).contains(&tiny));
 }
