@@ -402,7 +402,16 @@ pub fn save(path: &Path, title: &str, keys: &[String], rows: &[SweepRow]) -> any
                 .enumerate()
                 .map(|(i, k)| {
                     let all = unique(rows.iter().map(|r| r.values[i]).collect());
-                    format!("{k} = {} (of {})", fmt_num(first.values[i]), span(&all, ""))
+                    match all.as_slice() {
+                        [lo, .., hi] => format!(
+                            "{k} = {} (the first of {} values, {}…{})",
+                            fmt_num(first.values[i]),
+                            all.len(),
+                            fmt_num(*lo),
+                            fmt_num(*hi)
+                        ),
+                        _ => format!("{k} = {}", fmt_num(first.values[i])),
+                    }
                 })
                 .collect();
             (
