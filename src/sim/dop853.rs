@@ -12,7 +12,7 @@
 // holds); each literal rounds to the nearest f64, which is what the tables mean.
 #![allow(clippy::excessive_precision)]
 
-use super::integrator::{Attempt, Components, Step, StepTooSmall, Tolerances, axpy};
+use super::integrator::{Attempt, Components, Step, StepTooSmall, Tolerances, axpy, first_try};
 
 /// Nodes c_i of the stages 2 to 12 (stage 1 at 0, 12 at 1) and of the dense-output stages
 /// 14 to 16.
@@ -281,10 +281,7 @@ impl<const N: usize> Dop853<N> {
         h_limit: f64,
     ) -> Result<Step<N>, StepTooSmall> {
         let proposed = self.h.min(self.tol.max_step);
-        let mut h = proposed.min(h_limit);
-        if h < h_limit && h_limit - h <= 1e-6 * h {
-            h = h_limit;
-        }
+        let mut h = first_try(proposed, h_limit);
         loop {
             if h <= 1e-14 * t.abs().max(1.0) {
                 return Err(StepTooSmall { t, h });

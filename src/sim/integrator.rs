@@ -214,6 +214,18 @@ pub struct StepTooSmall {
     pub h: f64,
 }
 
+/// The first size to try: the proposal, or the caller's limit where that is shorter. A step
+/// that would stop a hair short of the limit takes the limit instead, rather than leave a
+/// remainder too small to step (1e-6 of a step past max_step at most).
+pub(super) fn first_try(proposed: f64, h_limit: f64) -> f64 {
+    let h = proposed.min(h_limit);
+    if h < h_limit && h_limit - h <= 1e-6 * h {
+        h_limit
+    } else {
+        h
+    }
+}
+
 /// y + h·Σ c·k.
 pub(super) fn axpy<const N: usize, const K: usize>(
     y: &[f64; N],
@@ -252,12 +264,7 @@ impl<const N: usize> Dopri5<N> {
         f0: &[f64; N],
         h_limit: f64,
     ) -> Result<Step<N>, StepTooSmall> {
-        let mut h = self.h.min(h_limit).min(self.tol.max_step);
-        // A step that would stop a hair short of the limit takes the limit instead, rather
-        // than leave a remainder too small to step (1e-6 of a step past max_step at most).
-        if h < h_limit && h_limit - h <= 1e-6 * h {
-            h = h_limit;
-        }
+        let mut h = first_try(self.h.min(self.tol.max_step), h_limit);
         loop {
             if h <= 1e-14 * t.abs().max(1.0) {
                 return Err(StepTooSmall { t, h });
