@@ -12,7 +12,7 @@
 // holds); each literal rounds to the nearest f64, which is what the tables mean.
 #![allow(clippy::excessive_precision)]
 
-use super::integrator::{Attempt, Components, Step, StepTooSmall, Tolerances, axpy, first_try};
+use super::integrator::{Control, Step, StepTooSmall, Tolerances, axpy, first_try};
 
 /// Nodes c_i of the stages 2 to 12 (stage 1 at 0, 12 at 1) and of the dense-output stages
 /// 14 to 16.
@@ -232,22 +232,12 @@ const D: [[(usize, f64); 12]; 4] = [
     ],
 ];
 
-/// The stepper's memory between steps (as [`super::integrator::Dopri5`]'s), and the stages
-/// of the last accepted step, kept for its dense output.
+/// The stepper's memory between steps ([`Control`], as the 5(4) pair's), and the stages of
+/// the last accepted step, kept for its dense output.
 #[derive(Debug, Clone)]
 pub struct Dop853<const N: usize> {
-    /// Tolerances and limits.
-    pub tol: Tolerances,
-    /// The step size to try next, s.
-    pub h: f64,
-    /// Derivatives evaluated so far.
-    pub evaluations: u64,
-    /// Steps rejected so far.
-    pub rejected: u64,
-    /// The components the error estimate controls.
-    pub components: Components<N>,
-    /// When set, every attempt is appended here (the solver trace).
-    pub attempts: Option<Vec<Attempt>>,
+    /// Tolerances, step size, counters.
+    pub c: Control<N>,
     /// Stages 1 to 16 of the last accepted step (index = stage; 0 unused), its start and state.
     k: Box<[[f64; N]; 17]>,
     last: Option<(f64, f64, [f64; N])>,
@@ -258,12 +248,7 @@ impl<const N: usize> Dop853<N> {
     /// A stepper that starts with step `h0`, controlling every component.
     pub fn new(tol: Tolerances, h0: f64) -> Self {
         Dop853 {
-            tol,
-            h: h0.min(tol.max_step),
-            evaluations: 0,
-            rejected: 0,
-            components: Components::all(),
-            attempts: None,
+            c: Control::new(tol, h0),
             k: Box::new([[0.0; N]; 17]),
             last: None,
             reject: false,
@@ -280,7 +265,7 @@ impl<const N: usize> Dop853<N> {
         f0: &[f64; N],
         h_limit: f64,
     ) -> Result<Step<N>, StepTooSmall> {
-        let proposed = self.h.min(self.tol.max_step);
+        let proposed = self.c.h.min(self.c.tol.max_step);
         let mut h = first_try(proposed, h_limit);
         loop {
             if h <= 1e-14 * t.abs().max(1.0) {
@@ -423,7 +408,7 @@ impl<const N: usize> Dop853<N> {
                 ],
             );
             let y1: [f64; N] = std::array::from_fn(|i| y[i] + h * b8[i]);
-            self.evaluations += 11;
+            self.c.evaluations += 11;
             // The error: Hairer's blend of the 5th-order estimate and the 3rd-order one.
             let e5 = axpy(
                 &[0.0; N],
@@ -449,9 +434,9 @@ impl<const N: usize> Dop853<N> {
                 ],
             );
             let (mut err5, mut err3) = (0.0, 0.0);
-            let controlled = self.components.controlled();
+            let controlled = self.c.components.controlled();
             for &i in controlled {
-                let sc = self.tol.atol + self.tol.rtol * y[i].abs().max(y1[i].abs());
+                let sc = self.c.scale(y[i], y1[i]);
                 let e3 = b8[i] - bhh[i];
                 err3 += (e3 / sc) * (e3 / sc);
                 err5 += (e5[i] / sc) * (e5[i] / sc);
@@ -462,15 +447,9 @@ impl<const N: usize> Dop853<N> {
             };
             let err = h.abs() * err5 * (1.0 / (controlled.len().max(1) as f64 * deno)).sqrt();
             let accepted = err <= 1.0;
-            if let Some(log) = &mut self.attempts {
-                log.push(Attempt {
-                    h,
-                    error_norm: err,
-                    accepted,
-                });
-            }
+            self.c.log(h, err);
             if !err.is_finite() {
-                self.rejected += 1;
+                self.c.rejected += 1;
                 self.reject = true;
                 h *= 0.1;
                 continue;
@@ -490,14 +469,14 @@ impl<const N: usize> Dop853<N> {
                     h * scale
                 };
                 self.reject = false;
-                self.h = next.min(self.tol.max_step);
+                self.c.h = next.min(self.c.tol.max_step);
                 let f1 = f(t + h, &y1);
-                self.evaluations += 1;
+                self.c.evaluations += 1;
                 self.k[13] = f1;
                 self.last = Some((t, h, *y));
                 return Ok(Step::without_dense(t, h, y1, f1));
             }
-            self.rejected += 1;
+            self.c.rejected += 1;
             self.reject = true;
             h *= (0.9 * err.powf(-0.125)).max(0.333);
         }
@@ -565,7 +544,7 @@ impl<const N: usize> Dop853<N> {
                 ],
             ),
         );
-        self.evaluations += 3;
+        self.c.evaluations += 3;
         let mut r = [[0.0; N]; 8];
         for i in 0..N {
             let ydiff = step.y1[i] - y0[i];

@@ -175,10 +175,10 @@ pub struct Tolerances {
     pub max_step: f64,
 }
 
-/// The stepper's memory between steps: the proposed step size and its counters. The FSAL
-/// derivative is returned in [`Step::f1`] and handed back by the caller as the next `f0`.
+/// What a stepper keeps between steps, either pair: the tolerances, the step size to try
+/// next, its counters, the components it controls and the solver trace.
 #[derive(Debug, Clone)]
-pub struct Dopri5<const N: usize> {
+pub struct Control<const N: usize> {
     /// Tolerances and limits.
     pub tol: Tolerances,
     /// The step size to try next, s.
@@ -190,8 +190,46 @@ pub struct Dopri5<const N: usize> {
     /// The components the error estimate controls (the others ride along), so a model's
     /// steps depend on its own components, not on the array's size.
     pub components: Components<N>,
-    /// When set, every attempt of [`Dopri5::step`] is appended here (the solver trace).
+    /// When set, every attempt of a step is appended here (the solver trace).
     pub attempts: Option<Vec<Attempt>>,
+}
+
+impl<const N: usize> Control<N> {
+    /// Starting with step `h0`, controlling every component.
+    pub fn new(tol: Tolerances, h0: f64) -> Self {
+        Control {
+            tol,
+            h: h0.min(tol.max_step),
+            evaluations: 0,
+            rejected: 0,
+            components: Components::all(),
+            attempts: None,
+        }
+    }
+
+    /// The error norm's scale of component `i` between `y0` and `y1`.
+    pub(super) fn scale(&self, y0: f64, y1: f64) -> f64 {
+        self.tol.atol + self.tol.rtol * y0.abs().max(y1.abs())
+    }
+
+    /// Notes an attempt in the solver trace, when it is on.
+    pub(super) fn log(&mut self, h: f64, error_norm: f64) {
+        if let Some(log) = &mut self.attempts {
+            log.push(Attempt {
+                h,
+                error_norm,
+                accepted: error_norm <= 1.0,
+            });
+        }
+    }
+}
+
+/// The 5(4) pair: its memory between steps is all [`Control`]. The FSAL derivative is
+/// returned in [`Step::f1`] and handed back by the caller as the next `f0`.
+#[derive(Debug, Clone)]
+pub struct Dopri5<const N: usize> {
+    /// Tolerances, step size, counters.
+    pub c: Control<N>,
 }
 
 /// One attempted step: its size, its error norm (≤ 1 passes) and whether it was accepted.
@@ -245,12 +283,7 @@ impl<const N: usize> Dopri5<N> {
     /// A stepper that starts with step `h0`, controlling every component.
     pub fn new(tol: Tolerances, h0: f64) -> Self {
         Dopri5 {
-            tol,
-            h: h0.min(tol.max_step),
-            evaluations: 0,
-            rejected: 0,
-            components: Components::all(),
-            attempts: None,
+            c: Control::new(tol, h0),
         }
     }
 
@@ -264,7 +297,7 @@ impl<const N: usize> Dopri5<N> {
         f0: &[f64; N],
         h_limit: f64,
     ) -> Result<Step<N>, StepTooSmall> {
-        let mut h = first_try(self.h.min(self.tol.max_step), h_limit);
+        let mut h = first_try(self.c.h.min(self.c.tol.max_step), h_limit);
         loop {
             if h <= 1e-14 * t.abs().max(1.0) {
                 return Err(StepTooSmall { t, h });
@@ -291,26 +324,20 @@ impl<const N: usize> Dopri5<N> {
                 [(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
             );
             let k7 = f(t + h, &y1);
-            self.evaluations += 6;
+            self.c.evaluations += 6;
 
             let mut err2 = 0.0;
-            let controlled = self.components.controlled();
+            let controlled = self.c.components.controlled();
             for &i in controlled {
                 let e = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                let sc = self.tol.atol + self.tol.rtol * y[i].abs().max(y1[i].abs());
+                let sc = self.c.scale(y[i], y1[i]);
                 err2 += (e / sc) * (e / sc);
             }
             let err = (err2 / controlled.len().max(1) as f64).sqrt();
-            if let Some(log) = &mut self.attempts {
-                log.push(Attempt {
-                    h,
-                    error_norm: err,
-                    accepted: err <= 1.0,
-                });
-            }
+            self.c.log(h, err);
             if !err.is_finite() {
-                self.rejected += 1;
+                self.c.rejected += 1;
                 h *= 0.1;
                 continue;
             }
@@ -320,7 +347,7 @@ impl<const N: usize> Dopri5<N> {
                 (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
             };
             if err <= 1.0 {
-                self.h = (h * factor).min(self.tol.max_step);
+                self.c.h = (h * factor).min(self.c.tol.max_step);
                 let mut rcont = [[0.0; N]; 8];
                 for i in 0..N {
                     let ydiff = y1[i] - y[i];
@@ -347,7 +374,7 @@ impl<const N: usize> Dopri5<N> {
                     dense: true,
                 });
             }
-            self.rejected += 1;
+            self.c.rejected += 1;
             h *= factor.min(1.0);
         }
     }
@@ -429,51 +456,11 @@ impl<const N: usize> Stepper<N> {
         }
     }
 
-    /// The step size to try next, s.
-    pub fn h(&self) -> f64 {
+    /// What the stepper keeps between steps.
+    pub fn control(&mut self) -> &mut Control<N> {
         match self {
-            Stepper::Dopri5(s) => s.h,
-            Stepper::Dop853(s) => s.h,
-        }
-    }
-
-    /// Sets the step size to try next.
-    pub fn set_h(&mut self, h: f64) {
-        match self {
-            Stepper::Dopri5(s) => s.h = h,
-            Stepper::Dop853(s) => s.h = h,
-        }
-    }
-
-    /// Derivatives evaluated and steps rejected so far.
-    pub fn counts(&self) -> (u64, u64) {
-        match self {
-            Stepper::Dopri5(s) => (s.evaluations, s.rejected),
-            Stepper::Dop853(s) => (s.evaluations, s.rejected),
-        }
-    }
-
-    /// Counts a step the caller threw away after the stepper accepted it.
-    pub fn note_rejected(&mut self) {
-        match self {
-            Stepper::Dopri5(s) => s.rejected += 1,
-            Stepper::Dop853(s) => s.rejected += 1,
-        }
-    }
-
-    /// Sets the components the error estimate controls.
-    pub fn set_components(&mut self, c: Components<N>) {
-        match self {
-            Stepper::Dopri5(s) => s.components = c,
-            Stepper::Dop853(s) => s.components = c,
-        }
-    }
-
-    /// The solver trace's attempts, when it is on.
-    pub fn attempts(&mut self) -> &mut Option<Vec<Attempt>> {
-        match self {
-            Stepper::Dopri5(s) => &mut s.attempts,
-            Stepper::Dop853(s) => &mut s.attempts,
+            Stepper::Dopri5(s) => &mut s.c,
+            Stepper::Dop853(s) => &mut s.c,
         }
     }
 }

@@ -481,10 +481,10 @@ impl Run<'_> {
 
     fn step_loop(&mut self, sink: &mut dyn FrameSink) -> Result<StopReason, Interrupt> {
         let mut stepper = Stepper::new(self.opts.method, self.opts.tolerances, 1e-4);
-        stepper.set_components(self.model.layout());
+        stepper.control().components = self.model.layout();
         let tracing = sink.wants_solver_trace();
         if tracing {
-            *stepper.attempts() = Some(Vec::new());
+            stepper.control().attempts = Some(Vec::new());
         }
         let mut lp = Loop {
             stepper,
@@ -501,7 +501,8 @@ impl Run<'_> {
             at_instant: 0,
         };
         let result = self.steps_until_stop(sink, &mut lp);
-        (self.evaluations, self.rejected) = lp.stepper.counts();
+        let c = lp.stepper.control();
+        (self.evaluations, self.rejected) = (c.evaluations, c.rejected);
         let stop = result?;
         self.flush_all(sink)?;
         Ok(stop)
@@ -575,9 +576,9 @@ impl Run<'_> {
         // grows to is not the one the mechanics resumes with, so the steps and events after it
         // are those of a rest skipped.
         match (resting, lp.rest_h) {
-            (true, None) => lp.rest_h = Some(lp.stepper.h()),
+            (true, None) => lp.rest_h = Some(lp.stepper.control().h),
             (false, Some(h)) => {
-                lp.stepper.set_h(h);
+                lp.stepper.control().h = h;
                 lp.rest_h = None;
             }
             _ => {}
@@ -616,8 +617,9 @@ impl Run<'_> {
         let (q0, q1) = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
         let crosses = g1s.iter().any(|g| *g <= 0.0);
         if !crosses && q1 < q0 - 1e-9 * q0.abs().max(1.0) && step.h > 1e-9 {
-            lp.stepper.set_h(0.5 * step.h);
-            lp.stepper.note_rejected();
+            let c = lp.stepper.control();
+            c.h = 0.5 * step.h;
+            c.rejected += 1;
             self.steps -= 1;
             return Ok(None);
         }
@@ -642,7 +644,7 @@ impl Run<'_> {
             lp.tracing.then_some(&mut lp.root_trace),
         );
         if lp.tracing {
-            let attempts = lp.stepper.attempts().as_mut().map(std::mem::take);
+            let attempts = lp.stepper.control().attempts.as_mut().map(std::mem::take);
             self.trace_step(
                 sink,
                 &ctx,
