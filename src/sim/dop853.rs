@@ -655,6 +655,8 @@ mod tests {
                 let s = st.step(&mut rhs, t, &y, &f0, 5.0 - t).expect("step");
                 (t, y, f0) = (s.t1(), s.y1, s.f1);
                 n += 1;
+                // A broken error estimate shrinks the steps without end: fail, not hang.
+                assert!(n < 10_000, "runaway: {n} steps by t = {t}");
             }
             (error(&y), n)
         };

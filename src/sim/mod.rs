@@ -67,6 +67,10 @@ impl Default for FrameRate {
     }
 }
 
+/// The default step limit of a run: far beyond any run of the accepted ranges (a WMTC ride
+/// takes 4500 steps, its 1e-12 reference 8000).
+pub const MAX_STEPS: u64 = 20_000_000;
+
 /// Numerical options of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
@@ -80,6 +84,8 @@ pub struct SimOptions {
     pub frames: FrameRate,
     /// The Runge–Kutta pair.
     pub method: Method,
+    /// More accepted steps than this is a runaway: the run stops with an error.
+    pub max_steps: u64,
 }
 
 impl Default for SimOptions {
@@ -94,6 +100,7 @@ impl Default for SimOptions {
             stop_at_full_engagement: false,
             frames: FrameRate::default(),
             method: Method::default(),
+            max_steps: MAX_STEPS,
         }
     }
 }

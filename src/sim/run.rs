@@ -15,9 +15,6 @@ use super::{
 use crate::physics::Drive;
 use crate::physics::thermal::{max_wear_depth, wear_depth};
 
-/// More steps than this is a runaway.
-const MAX_STEPS: u64 = 20_000_000;
-
 impl Energy {
     /// The balance carried by the state: the work integrals and the kinetic energy (the run
     /// starts at rest, so the kinetic change is the kinetic energy now).
@@ -591,7 +588,7 @@ impl Run<'_> {
             .step(&mut f, self.t, &self.y, &lp.f0, t_end - self.t)
             .map_err(|e| SimError::StepTooSmall { t: e.t, h: e.h })?;
         self.steps += 1;
-        if self.steps > MAX_STEPS {
+        if self.steps > self.opts.max_steps {
             return Err(SimError::StepLimit {
                 t: self.t,
                 steps: self.steps,
