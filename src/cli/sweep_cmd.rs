@@ -250,7 +250,7 @@ fn plan(args: &SweepArgs, scene: &crate::scene::Scenario) -> anyhow::Result<Plan
                 .zip(values)
                 .map(|((k, _), v)| format!("{k}={v}")),
         );
-        crate::scene::Scenario::load(&args.scene, &set).map_err(|e| {
+        crate::scene::Scenario::parse(&args.scene, &scene.source, &set).map_err(|e| {
             let e = e.to_string().replace(" (set with --set)", "");
             UsageError(format!("--param: {e}"))
         })
@@ -283,7 +283,8 @@ fn check_jobs(args: &SweepArgs, plan: &Plan, jobs: &[sweep::Job]) -> anyhow::Res
     }
     // The columns must be numbers of the summary: checked on the first design's.
     if !plan.extras.columns.is_empty() {
-        let first = jobs.first().unwrap_or(&plan.grid[0]);
+        // An empty shard is refused before this, so there is a first job.
+        let first = &jobs[0];
         let v = &plan.variants[first.variant];
         let known = sweep::known_columns(&v.scene, &first.point)?;
         for c in &plan.extras.columns {

@@ -587,14 +587,6 @@ impl Run<'_> {
             .stepper
             .step(&mut f, self.t, &self.y, &lp.f0, t_end - self.t)
             .map_err(|e| SimError::StepTooSmall { t: e.t, h: e.h })?;
-        self.steps += 1;
-        if self.steps > self.opts.max_steps {
-            return Err(SimError::StepLimit {
-                t: self.t,
-                steps: self.steps,
-            }
-            .into());
-        }
         if let Some(i) = step.y1.iter().position(|v| !v.is_finite()) {
             return Err(SimError::NonFinite {
                 t: step.t1(),
@@ -617,8 +609,15 @@ impl Run<'_> {
             let c = lp.stepper.control();
             c.h = 0.5 * step.h;
             c.rejected += 1;
-            self.steps -= 1;
             return Ok(None);
+        }
+        self.steps += 1;
+        if self.steps > self.opts.max_steps {
+            return Err(SimError::StepLimit {
+                t: self.t,
+                steps: self.steps,
+            }
+            .into());
         }
         // A thermal node that turns from warming to cooling within the step peaks inside it.
         let heat = self.model.heat.is_some();

@@ -3,6 +3,14 @@
 use crate::design::DesignPoint;
 use crate::physics::Configuration;
 
+/// An axis as the grid takes it: ascending, duplicates removed.
+pub fn unique(v: &[f64]) -> Vec<f64> {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
 /// Expands the grid in canonical order: configurations as given (A before B), each axis sorted
 /// ascending with duplicates removed.
 pub fn grid(
@@ -11,16 +19,10 @@ pub fn grid(
     masses: &[f64],
     scales: &[f64],
 ) -> Vec<DesignPoint> {
-    let sorted = |v: &[f64]| {
-        let mut v = v.to_vec();
-        v.sort_by(f64::total_cmp);
-        v.dedup();
-        v
-    };
     let mut configs = configs.to_vec();
     configs.sort_by_key(|c| c.name());
     configs.dedup();
-    let (preloads, masses, scales) = (sorted(preloads), sorted(masses), sorted(scales));
+    let (preloads, masses, scales) = (unique(preloads), unique(masses), unique(scales));
     let mut out = Vec::with_capacity(configs.len() * preloads.len() * masses.len() * scales.len());
     for &config in &configs {
         for &preload in &preloads {

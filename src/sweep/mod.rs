@@ -22,7 +22,7 @@ pub use self::csv::{
     swept_keys, to_csv,
 };
 pub use crate::design::DesignPoint;
-pub use grid::{grid, shard};
+pub use grid::{grid, shard, unique};
 pub use search::{Boundary, DesignError, DesignResult, Edge, Unknown, design, engagement_edges};
 pub use shards::{SHARD_FORMAT, ShardMeta, check_shards, grid_text, meta_path};
 
@@ -73,15 +73,7 @@ pub fn variants<E>(
     axes: &[Vec<f64>],
     mut make: impl FnMut(&[f64]) -> Result<Scenario, E>,
 ) -> Result<Vec<Variant>, E> {
-    let axes: Vec<Vec<f64>> = axes
-        .iter()
-        .map(|a| {
-            let mut a = a.clone();
-            a.sort_by(f64::total_cmp);
-            a.dedup();
-            a
-        })
-        .collect();
+    let axes: Vec<Vec<f64>> = axes.iter().map(|a| grid::unique(a)).collect();
     let mut combos: Vec<Vec<f64>> = vec![Vec::new()];
     for axis in &axes {
         combos = combos

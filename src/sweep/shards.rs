@@ -41,15 +41,17 @@ pub fn meta_path(csv: &std::path::Path) -> std::path::PathBuf {
 /// The grid's canonical text (the axes after sorting and de-duplication, shortest numbers),
 /// with the swept scene keys' axes after the design's.
 pub fn grid_text(points: &[DesignPoint], keys: &[String], axes: &[Vec<f64>]) -> String {
-    let axis = |f: &dyn Fn(&DesignPoint) -> f64| {
-        let mut v: Vec<f64> = points.iter().map(f).collect();
-        v.sort_by(f64::total_cmp);
-        v.dedup();
-        v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+    let text = |v: &[f64]| {
+        super::grid::unique(v)
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(",")
     };
+    let axis = |f: &dyn Fn(&DesignPoint) -> f64| text(&points.iter().map(f).collect::<Vec<_>>());
     let mut configs: Vec<&str> = points.iter().map(|p| p.config.name()).collect();
     configs.dedup();
-    let mut text = format!(
+    let mut out = format!(
         "config {}; spring_preload_n {}; shoe_mass_kg {}; geo_scale {}",
         configs.join(","),
         axis(&|p| p.preload),
@@ -57,13 +59,9 @@ pub fn grid_text(points: &[DesignPoint], keys: &[String], axes: &[Vec<f64>]) -> 
         axis(&|p| p.scale)
     );
     for (k, a) in keys.iter().zip(axes) {
-        let mut a = a.clone();
-        a.sort_by(f64::total_cmp);
-        a.dedup();
-        let a: Vec<String> = a.iter().map(f64::to_string).collect();
-        text += &format!("; {k} {}", a.join(","));
+        out += &format!("; {k} {}", text(a));
     }
-    text
+    out
 }
 
 /// Checks that `metas` (one per part, named) form one complete set of shards of one grid and

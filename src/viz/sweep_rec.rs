@@ -49,10 +49,8 @@ struct Surface {
     drum_peak: Vec<f64>,
 }
 
-fn unique(mut v: Vec<f64>) -> Vec<f64> {
-    v.sort_by(f64::total_cmp);
-    v.dedup();
-    v
+fn unique(v: Vec<f64>) -> Vec<f64> {
+    crate::sweep::unique(&v)
 }
 
 /// A design on a map with its speeds, rpm (NaN where unknown or never reached).
