@@ -6,10 +6,12 @@ use crate::scene::Scenario;
 use crate::units::rad_s_to_rpm;
 use std::path::Path;
 
-/// The step limit of the tests' runs: 4.6 times the most any of them takes (43 500, a 1e-12
-/// reference of WMTC part 1 with the 5(4) pair), so a runaway (a broken coefficient of a
-/// stepper, say) fails in seconds instead of grinding towards the default 20 million.
-const TEST_STEP_CAP: u64 = 200_000;
+/// The step limit of the tests' runs: 2.8 times the most any of them takes (8924, the 1e-12
+/// reference of a WMTC ride with the 8(5,3) pair), so a runaway (a broken coefficient of a
+/// stepper, a shoe force that chatters) fails in about 3 s of a debug build instead of grinding
+/// towards the default 20 million. At 200 000 a mutant that shrank the steps to 1e-8 s took
+/// 24 s to fail, past the mutation measure's timeout when two such tests share the cores.
+const TEST_STEP_CAP: u64 = 25_000;
 
 fn scene(name: &str) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
