@@ -65,22 +65,31 @@ fn bench_thermal(repeat: usize) -> anyhow::Result<()> {
         let mut bare = s.system.clone();
         bare.thermal = None;
         let (mut with, mut without) = (Vec::new(), Vec::new());
+        let (mut r_with, mut r_without) = (None, None);
         for _ in 0..repeat.max(1) * 20 {
             without.push(median_secs(1, || {
-                let _ = sim::simulate(&bare, &s.sim, &mut NullSink);
+                r_without = Some(sim::simulate(&bare, &s.sim, &mut NullSink));
             }));
             with.push(median_secs(1, || {
-                let _ = sim::simulate(&s.system, &s.sim, &mut NullSink);
+                r_with = Some(sim::simulate(&s.system, &s.sim, &mut NullSink));
             }));
         }
+        let (r_with, r_without) = match (r_with, r_without) {
+            (Some(a), Some(b)) => (a?, b?),
+            _ => anyhow::bail!("no run was timed"),
+        };
         let n = with.len();
         let (w, wo) = (median(with), median(without));
+        // What bounds the difference: the work per evaluation (the cooling law's power) or
+        // the steps (the nodes' error in the step control).
         outln!(
-            "thermal {name}: {:.1} µs with the thermal nodes, {:.1} µs without, {:+.1} % (target at most +20 %; median of {})",
+            "thermal {name}: {:.1} µs with the thermal nodes, {:.1} µs without, {:+.1} % (target at most +10 %; median of {}); {} against {} evaluations",
             s_to_us(w),
             s_to_us(wo),
             100.0 * (w / wo - 1.0),
-            n
+            n,
+            r_with.evaluations,
+            r_without.evaluations
         );
     }
     Ok(())
@@ -134,8 +143,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 summary = Some(sim::simulate(&s.system, &s.sim, &mut NullSink));
             });
             let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
+            // The targets of the README's performance table (issue 21 for the paper scene).
+            let target = if name.starts_with("paper") {
+                "at most 30 µs"
+            } else {
+                "under 1 ms"
+            };
             outln!(
-                "sim {name}: {:.1} µs per run (median of {}), {:.0} simulated s per wall s; {} steps, {} rejected, {} evaluations, {} events",
+                "sim {name}: {:.1} µs per run (target {target}; median of {}), {:.0} simulated s per wall s; {} steps, {} rejected, {} evaluations, {} events",
                 s_to_us(wall),
                 args.repeat * 20,
                 s.sim.duration / wall,
@@ -260,7 +275,7 @@ fn bench_cycle(repeat: usize) -> anyhow::Result<()> {
     let rows = result?;
     let locked = rows.iter().filter(|r| r.full_engagement.is_some()).count();
     outln!(
-        "cycle sweep {} designs over WMTC part 1 (source grid, A and B) on 2 threads: {:.2} s, {:.2} ms per design-thread (median of {}); {} lock up at least once",
+        "cycle sweep {} designs over WMTC part 1 (source grid, A and B) on 2 threads: {:.2} s (target at most 8 s), {:.2} ms per design-thread (median of {}); {} lock up at least once",
         points.len(),
         wall,
         s_to_ms(wall * 2.0 / points.len() as f64),
@@ -276,7 +291,7 @@ fn bench_cycle(repeat: usize) -> anyhow::Result<()> {
         });
         let r = summary.ok_or_else(|| anyhow::anyhow!("no run was timed"))??;
         outln!(
-            "cycle {name}: {:.2} ms per 600 s ride (median of {}); {} steps, {} rejected, {} evaluations, {} events",
+            "cycle {name}: {:.2} ms per 600 s ride (target at most 2 ms; median of {}); {} steps, {} rejected, {} evaluations, {} events",
             s_to_ms(wall),
             repeat * 4,
             r.steps,
@@ -295,7 +310,7 @@ fn bench_cycle(repeat: usize) -> anyhow::Result<()> {
         });
         let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
         outln!(
-            "cycle {name} --save: {:.2} s end to end (median of {repeat}), {:.1} MB",
+            "cycle {name} --save: {:.2} s end to end (target at most 1.5 s; median of {repeat}), {:.1} MB (at most 30 MB)",
             wall,
             size as f64 / 1e6,
         );
