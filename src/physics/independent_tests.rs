@@ -12,10 +12,11 @@
 
 use std::f64::consts::PI;
 
-use super::clutch::{Clutch, ClutchParams, ShoeAction};
+use super::clutch::{Clutch, ClutchParams, ShoeAction, SpringExtension};
 use super::cycle::{Cycle, DEFAULT_TRACE_TOLERANCE, Rider, SpeedTrace};
+use super::drive::Drive;
 use super::limits::{self, Bound, Limit};
-use super::load::Scooter;
+use super::load::{Scooter, TorquePhase};
 use super::thermal::{Nodes, ThermalParams, c_to_k};
 
 /// |actual − expected| ≤ tol·|expected|.
@@ -392,6 +393,26 @@ fn shoe_loads_stuck_stay_within_static_friction() {
 // ---------------------------------------------------------------------------------------------
 // Thermal nodes (docs/thermal.md §1, §3), defaults.
 
+/// Without a linkage the spring is drawn from an assumed 38 mm rest length, scaled with the
+/// geometry, and its extension grows in proportion to the swing. At geo_scale = 1.2 with a
+/// given 4.5 mm extension at contact: L(0) = 38 × 1.2 = 45.6 mm, the extension at contact
+/// 4.5 × 1.2 = 5.4 mm, so L(φ_c/2) = 45.6 + 2.7 = 48.3 mm and L(φ_c) = 51.0 mm.
+#[test]
+fn a_spring_without_a_linkage_scales_with_the_geometry() {
+    let c = Clutch::new(ClutchParams {
+        spring_preload: 135.0,
+        spring_extension: SpringExtension::AtContact(4.5e-3),
+        geo_scale: 1.2,
+        ..ClutchParams::paper()
+    })
+    .expect("valid");
+    let phi_c = c.contact_rotation();
+    assert_rel("Δs_c", c.spring_extension_at_contact(), 5.4e-3, 1e-12);
+    assert_rel("L(0)", c.spring_length(0.0), 45.6e-3, 1e-12);
+    assert_rel("L(φ_c/2)", c.spring_length(phi_c / 2.0), 48.3e-3, 1e-12);
+    assert_rel("L(φ_c)", c.spring_length(phi_c), 51.0e-3, 1e-12);
+}
+
 #[test]
 fn drum_and_shoe_capacities_by_hand() {
     let p = ThermalParams::default();
@@ -659,4 +680,69 @@ fn the_default_trace_tolerance_is_2_km_h() {
     // 2 km/h = 2000 m/3600 s = 0.5555… m/s.
     assert!((DEFAULT_TRACE_TOLERANCE - 0.555_555_555_555_555_6).abs() < 1e-15);
     assert!((DEFAULT_TRACE_TOLERANCE * 3600.0 / 1000.0 - 2.0).abs() < 1e-12);
+}
+
+/// The vehicle's speed per rad/s of the driven shaft is r_r/n2: the paper scooter's 236.4 mm
+/// rear wheel behind n2 = 5 gives 0.2364/5 = 0.04728 m; the paper's constant torques have no
+/// vehicle.
+#[test]
+fn the_vehicle_speed_per_driven_rad_s_is_the_wheel_over_the_second_ratio() {
+    let scooter = Scooter::paper();
+    assert_eq!(scooter.rear_wheel_radius, 0.2364, "the scene's 236.4 mm");
+    let v = Drive::Scooter(scooter.clone()).speed_per_driven(5.0);
+    assert!((v.expect("a vehicle") - 0.04728).abs() < 1e-15, "{v:?}");
+    let cycle = Drive::Cycle(Box::new(Cycle {
+        scooter,
+        trace: hand_trace(),
+        rider: Rider::default_for_wmtc(),
+        trace_tolerance: DEFAULT_TRACE_TOLERANCE,
+        laps: 1,
+    }));
+    assert!((cycle.speed_per_driven(4.0).expect("a vehicle") - 0.0591).abs() < 1e-15);
+    let phases = Drive::Phases(vec![TorquePhase {
+        start: 0.0,
+        input_torque: 10.0,
+        load_torque: 0.0,
+    }]);
+    assert_eq!(phases.speed_per_driven(5.0), None);
+    assert!(!phases.has_vehicle() && cycle.has_vehicle());
+}
+
+/// A trace ridden several laps: (0, 0), (2 s, 3 m/s), (4 s, 0) three times is 0, 2, 4, … 12 s
+/// with the joints shared, and its laps end at 4, 8 and 12 s. The hand trace ends at 1 m/s,
+/// not at its start's 0, so it can be ridden once but not twice (a jump at the joint); nor can
+/// a trace that ends on another grade than it starts.
+#[test]
+fn a_trace_repeats_only_when_it_ends_where_it_starts() {
+    let closed = SpeedTrace::new("closed", &[(0.0, 0.0), (2.0, 3.0), (4.0, 0.0)]).expect("valid");
+    let three = closed.repeated(3).expect("closed");
+    assert_eq!(
+        three.times(),
+        &[0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0],
+        "joints shared"
+    );
+    assert_eq!(three.speed(6.0), 3.0);
+    assert_eq!(three.speed(8.0), 0.0);
+    let cycle = Cycle {
+        scooter: Scooter::paper(),
+        trace: three,
+        rider: Rider::default_for_wmtc(),
+        trace_tolerance: DEFAULT_TRACE_TOLERANCE,
+        laps: 3,
+    };
+    assert_eq!(cycle.lap_ends(), vec![4.0, 8.0, 12.0]);
+
+    let open = hand_trace();
+    assert_eq!(open.repeated(1).expect("once").times(), open.times());
+    let err = open.repeated(2).expect_err("ends at 1 m/s");
+    assert_eq!(err.index, 3, "the last point");
+    assert!(err.rule.contains("ends at its start speed"), "{}", err.rule);
+
+    let graded = closed
+        .clone()
+        .with_grades(vec![0.01, 0.02, 0.03])
+        .expect("valid grades");
+    assert!(graded.repeated(1).is_ok());
+    let err = graded.repeated(2).expect_err("ends on another grade");
+    assert!(err.rule.contains("start grade"), "{}", err.rule);
 }

@@ -71,6 +71,13 @@ impl Default for FrameRate {
 /// takes 4500 steps, its 1e-12 reference 8000).
 pub const MAX_STEPS: u64 = 20_000_000;
 
+/// The default step limit inside the crate's own unit tests: 2.8 times the most any of them
+/// takes (8924, the 1e-12 reference of a WMTC ride), so that a broken coefficient or force
+/// fails a test in seconds wherever it runs a simulation (the sweep's, the viewer's and the
+/// wear study's tests too), instead of grinding towards [`MAX_STEPS`] past the mutation
+/// measure's timeout.
+pub const TEST_MAX_STEPS: u64 = 25_000;
+
 /// Numerical options of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
@@ -100,7 +107,11 @@ impl Default for SimOptions {
             stop_at_full_engagement: false,
             frames: FrameRate::default(),
             method: Method::default(),
-            max_steps: MAX_STEPS,
+            max_steps: if cfg!(test) {
+                TEST_MAX_STEPS
+            } else {
+                MAX_STEPS
+            },
         }
     }
 }

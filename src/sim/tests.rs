@@ -6,12 +6,10 @@ use crate::scene::Scenario;
 use crate::units::rad_s_to_rpm;
 use std::path::Path;
 
-/// The step limit of the tests' runs: 2.8 times the most any of them takes (8924, the 1e-12
-/// reference of a WMTC ride with the 8(5,3) pair), so a runaway (a broken coefficient of a
-/// stepper, a shoe force that chatters) fails in about 3 s of a debug build instead of grinding
-/// towards the default 20 million. At 200 000 a mutant that shrank the steps to 1e-8 s took
-/// 24 s to fail, past the mutation measure's timeout when two such tests share the cores.
-const TEST_STEP_CAP: u64 = 25_000;
+/// The step limit of the tests' runs (see [`TEST_MAX_STEPS`], the default of every unit test).
+/// At 200 000 a mutant that shrank the steps to 1e-8 s took 24 s to fail, past the mutation
+/// measure's timeout when two such tests shared the cores.
+const TEST_STEP_CAP: u64 = TEST_MAX_STEPS;
 
 fn scene(name: &str) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -1573,4 +1571,26 @@ fn the_peak_search_ends_and_finds_the_maximum() {
     assert!((m - 3.0).abs() < 1e-12, "{m}");
     let tiny = super::run::interior_max(|t| t, 400.0, 400.0 + 1e-13);
     assert!((400.0..=400.0 + 1e-13).contains(&tiny));
+}
+
+/// A person names an event by its JSON name or its label, in any case, with spaces, dashes or
+/// underscores (`run --around lock-up:1`); anything else is no event.
+#[test]
+fn event_kinds_parse_from_their_names_and_labels_and_nothing_else() {
+    for k in EventKind::ALL {
+        assert_eq!(EventKind::parse(k.name()), Some(k), "{}", k.name());
+        assert_eq!(EventKind::parse(k.label()), Some(k), "{}", k.label());
+    }
+    assert_eq!(EventKind::parse("  Lock-Up "), Some(EventKind::LockUp));
+    assert_eq!(
+        EventKind::parse("End of the operating range"),
+        Some(EventKind::OperatingLimit)
+    );
+    assert_eq!(
+        EventKind::parse("Shoe_Contact"),
+        Some(EventKind::ShoeContact)
+    );
+    for bad in ["", "lock", "lockup", "lock_up_", "shoe contact start"] {
+        assert_eq!(EventKind::parse(bad), None, "{bad:?}");
+    }
 }
