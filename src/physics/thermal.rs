@@ -433,7 +433,8 @@ impl Nodes {
         };
         let (mut a, mut b) = table.range(Friction::Dynamic);
         let (mut ha, mut hb) = (a - at(a), b - at(b));
-        if ha >= 0.0 || b - a <= 0.0 {
+        // A one-value table (a = b) ends here too: h(a) = h(b) is ≥ 0 or ≤ 0.
+        if ha >= 0.0 {
             return a;
         }
         if hb <= 0.0 {
@@ -875,6 +876,64 @@ mod tests {
         // Far past the table's end the last μ holds.
         let hot = nodes.interface_mu(&table, c_to_k(900.0), 100.0, |mu| 100.0 * mu);
         assert_eq!(hot, 0.2);
+    }
+
+    /// A torque that grows faster than μ, 100·μ + 400·μ² N·m, makes the fixed point a
+    /// quadratic: with c the rise per watt, μ = 0.35 − 0.001·c·1e2·(100·μ + 400·μ²)·100, i.e.
+    /// 40c·μ² + (1 + 10c)·μ − 0.35 = 0, whose positive root is the answer. Illinois' regula
+    /// falsi reaches it in a handful of evaluations; plain regula falsi (no halving), or a
+    /// search that stops only on an exact zero, takes more.
+    #[test]
+    fn the_interface_mu_converges_on_a_curved_fixed_point_in_few_evaluations() {
+        const CALLS_BOUND: usize = 7;
+        let c = clutch();
+        let nodes = Nodes::new(&ThermalParams::default(), &c);
+        let table = FrictionTable::new(
+            vec![c_to_k(100.0), c_to_k(300.0)],
+            vec![0.45, 0.25],
+            vec![0.4, 0.2],
+        )
+        .expect("valid");
+        let k = nodes.interface.rise(1.0, 100.0);
+        let (qa, qb, qc) = (40.0 * k, 1.0 + 10.0 * k, -0.35);
+        let want = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+        let calls = std::cell::Cell::new(0);
+        let mu = nodes.interface_mu(&table, c_to_k(150.0), 100.0, |mu| {
+            calls.set(calls.get() + 1);
+            100.0 * mu + 400.0 * mu * mu
+        });
+        assert!((mu - want).abs() < 1e-12, "{mu} vs {want}");
+        assert!(calls.get() <= CALLS_BOUND, "{} evaluations", calls.get());
+    }
+
+    /// A lining whose μ drops from 0.4 to 0.2 within 1 mK of 200 °C makes h(μ) so steep
+    /// (about 2e6 per unit μ) that rounding keeps |h| far above 1e-15 near the root: the
+    /// search must end on its bracket's width. With s the interface rise per unit μ (K),
+    /// μ = 0.4 − 0.2·(150 + s·μ − 200)/1e-3, so μ = (0.4 + 1e4)/(1 + 200·s); s is chosen so
+    /// that the root sits near 0.3.
+    #[test]
+    fn the_interface_mu_of_a_steep_table_ends_on_its_bracket() {
+        const CALLS_BOUND: usize = 14;
+        let c = clutch();
+        let nodes = Nodes::new(&ThermalParams::default(), &c);
+        let table = FrictionTable::new(
+            vec![c_to_k(200.0), c_to_k(200.0) + 1e-3],
+            vec![0.45, 0.25],
+            vec![0.4, 0.2],
+        )
+        .expect("valid");
+        let slip = 100.0;
+        let per_watt = nodes.interface.rise(1.0, slip);
+        let torque_per_mu = 50.0 / (0.3 * per_watt * slip);
+        let s = per_watt * slip * torque_per_mu;
+        let want = (0.4 + 1e4) / (1.0 + 200.0 * s);
+        let calls = std::cell::Cell::new(0);
+        let mu = nodes.interface_mu(&table, c_to_k(150.0), slip, |mu| {
+            calls.set(calls.get() + 1);
+            torque_per_mu * mu
+        });
+        assert!((mu - want).abs() < 1e-9, "{mu} vs {want}");
+        assert!(calls.get() <= CALLS_BOUND, "{} evaluations", calls.get());
     }
 
     #[test]

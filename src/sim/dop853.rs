@@ -12,7 +12,7 @@
 // holds); each literal rounds to the nearest f64, which is what the tables mean.
 #![allow(clippy::excessive_precision)]
 
-use super::integrator::{Control, Step, StepTooSmall, Tolerances, axpy, first_try};
+use super::integrator::{Control, MAX_TRIES, Step, StepTooSmall, Tolerances, axpy, first_try};
 
 /// Nodes c_i of the stages 2 to 12 (stage 1 at 0, 12 at 1) and of the dense-output stages
 /// 14 to 16.
@@ -267,8 +267,10 @@ impl<const N: usize> Dop853<N> {
     ) -> Result<Step<N>, StepTooSmall> {
         let proposed = self.c.h.min(self.c.tol.max_step);
         let mut h = first_try(proposed, h_limit);
+        let mut tries = 0;
         loop {
-            if h <= 1e-14 * t.abs().max(1.0) {
+            tries += 1;
+            if h <= 1e-14 * t.abs().max(1.0) || tries > MAX_TRIES {
                 return Err(StepTooSmall { t, h });
             }
             let k = &mut *self.k;
@@ -641,6 +643,8 @@ mod tests {
     /// Adaptive: the tolerance is met, and 10⁴ tighter costs about 10^(4/8) ≈ 3× the steps.
     #[test]
     fn adaptive_steps_meet_the_tolerance() {
+        const PINNED_N6: usize = 9;
+        const PINNED_N10: usize = 18;
         let run = |rtol: f64| {
             let tol = Tolerances {
                 rtol,
@@ -664,5 +668,36 @@ mod tests {
         assert!(e6 < 1e-5 && e10 < 1e-9, "{e6:e} {e10:e}");
         let ratio = n10 as f64 / n6 as f64;
         assert!(ratio > 1.5 && ratio < 5.0, "{n6} → {n10} steps");
+        // Pinned: the counts follow from Hairer's error norm and step controller alone, so a
+        // changed constant or operator in either moves them (floating point is deterministic
+        // here: no timing, no threads).
+        assert_eq!(
+            (n6, n10),
+            (PINNED_N6, PINNED_N10),
+            "steps at 1e-6 and 1e-10"
+        );
+    }
+
+    /// A step cut short by the caller's limit (a breakpoint just ahead) says nothing against
+    /// the longer step proposed before it: when the short step's error allows its largest
+    /// growth (×6), the proposal comes back, not 6 × the short step.
+    #[test]
+    fn a_step_cut_short_by_a_breakpoint_keeps_the_proposal_before_it() {
+        let tol = Tolerances {
+            rtol: 1e-8,
+            atol: 1e-8,
+            max_step: 1.0,
+        };
+        let mut st = Dop853::new(tol, 0.2);
+        let (t, y) = (0.0, [1.0, 0.0, 1.0]);
+        let f0 = rhs(t, &y);
+        let s = st.step(&mut rhs, t, &y, &f0, 1e-4).expect("step");
+        assert_eq!(s.h, 1e-4, "cut at the limit");
+        assert_eq!(st.c.h, 0.2, "the proposal before the cut");
+        // A step that is not cut grows by the controller's factor, at most 6.
+        let mut st = Dop853::new(tol, 1e-4);
+        let s = st.step(&mut rhs, t, &y, &f0, 1.0).expect("step");
+        assert_eq!(s.h, 1e-4);
+        assert_eq!(st.c.h, 1e-4 * 6.0);
     }
 }

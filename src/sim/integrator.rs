@@ -243,7 +243,14 @@ pub struct Attempt {
     pub accepted: bool,
 }
 
-/// The step size fell below what floating point can resolve.
+/// The most attempts at one step. Each rejection cuts h by at least 3 (by 10 on a non-finite
+/// error), so from the largest step the size reaches the floor of [`StepTooSmall`] within
+/// about 30 attempts; more means a controller that does not shrink the step (a broken
+/// coefficient), which would otherwise retry for ever without counting a step.
+pub(super) const MAX_TRIES: u32 = 100;
+
+/// The step size fell below what floating point can resolve, or no step size passed within
+/// [`MAX_TRIES`] attempts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepTooSmall {
     /// Time at which it happened, s.
@@ -298,8 +305,10 @@ impl<const N: usize> Dopri5<N> {
         h_limit: f64,
     ) -> Result<Step<N>, StepTooSmall> {
         let mut h = first_try(self.c.h.min(self.c.tol.max_step), h_limit);
+        let mut tries = 0;
         loop {
-            if h <= 1e-14 * t.abs().max(1.0) {
+            tries += 1;
+            if h <= 1e-14 * t.abs().max(1.0) || tries > MAX_TRIES {
                 return Err(StepTooSmall { t, h });
             }
             let k1 = f0;
