@@ -611,6 +611,63 @@ mod tests {
         assert!(error(&fixed(0.125)) < 1e-11);
     }
 
+    /// The published tableau's own identities, checked on the transcribed digits: each stage
+    /// reads the time its coefficients imply (c_i = Σ_j a_ij, which no autonomous test and
+    /// barely any non-autonomous one can see for the stages whose weight is 0), the 8th-order
+    /// weights integrate t^(k−1) exactly for k = 1..8 (Σ b_j c_j^(k−1) = 1/k), the 3rd-order
+    /// weights sum to 1 and the 5th-order error weights to 0.
+    #[test]
+    fn the_tableau_satisfies_its_row_sums_and_quadrature_conditions() {
+        for (i, row) in A.iter().enumerate().skip(2) {
+            let sum: f64 = row.iter().map(|&(_, a)| a).sum();
+            assert!(
+                (sum - C[i]).abs() < 1e-14,
+                "stage {i}: Σa = {sum}, c = {}",
+                C[i]
+            );
+        }
+        for k in 1..=8 {
+            let q: f64 = B.iter().map(|&(j, b)| b * C[j].powi(k - 1)).sum();
+            assert!((q - 1.0 / f64::from(k)).abs() < 1e-13, "k = {k}: {q}");
+        }
+        let bhh: f64 = BHH.iter().map(|&(_, b)| b).sum();
+        assert!((bhh - 1.0).abs() < 1e-15, "{bhh}");
+        let er: f64 = ER.iter().map(|&(_, e)| e).sum();
+        assert!(er.abs() < 1e-14, "{er}");
+    }
+
+    /// y0' = cos t, y1' = −2t·y1 from (0, 1): sin t and exp(−t²). The stages' nodes c_i
+    /// matter only where the right-hand side reads t; the oscillator above would pass with any.
+    fn rhs_t(t: f64, y: &[f64; 3]) -> [f64; 3] {
+        [t.cos(), -2.0 * t * y[1], 0.0]
+    }
+
+    /// Fixed steps of h from 0 to 2: the largest error against sin 2 and exp(−4).
+    fn fixed_t(h: f64) -> f64 {
+        let tol = Tolerances {
+            rtol: 1.0,
+            atol: 1.0,
+            max_step: h,
+        };
+        let mut st = Dop853::new(tol, h);
+        let (mut t, mut y) = (0.0, [0.0, 1.0, 0.0]);
+        let mut f0 = rhs_t(t, &y);
+        while t < 2.0 - 1e-12 {
+            let s = st.step(&mut rhs_t, t, &y, &f0, 2.0 - t).expect("step");
+            (t, y, f0) = (s.t1(), s.y1, s.f1);
+        }
+        (y[0] - 2f64.sin()).abs().max((y[1] - (-4f64).exp()).abs())
+    }
+
+    /// Eighth order where the right-hand side depends on time too.
+    #[test]
+    fn eighth_order_where_the_right_hand_side_depends_on_time() {
+        // (From h = 0.5 the error is not yet asymptotic: 6.6.)
+        let (e1, e2) = (fixed_t(0.25), fixed_t(0.125));
+        let order = (e1 / e2).log2();
+        assert!(order > 7.5 && order < 9.0, "order {order}: {e1:e} → {e2:e}");
+    }
+
     /// The dense output is of 7th order inside a step: one step of 0.5 on the oscillator
     /// matches sin t to 1e-9 everywhere, and halving the step gains about 2⁸.
     #[test]

@@ -575,6 +575,63 @@ mod tests {
         assert!(ratio > 3.0 && ratio < 12.0, "ratio {ratio}");
     }
 
+    /// The tableau's row sums: each stage reads the time its coefficients imply,
+    /// c_i = Σ_j a_ij.
+    #[test]
+    fn the_tableau_rows_sum_to_their_nodes() {
+        let rows = [
+            (C2, A21),
+            (C3, A31 + A32),
+            (C4, A41 + A42 + A43),
+            (C5, A51 + A52 + A53 + A54),
+            (1.0, A61 + A62 + A63 + A64 + A65),
+            (1.0, A71 + A73 + A74 + A75 + A76),
+        ];
+        for (k, (c, sum)) in rows.into_iter().enumerate() {
+            assert!(
+                (c - sum).abs() < 1e-15,
+                "stage {}: c = {c}, Σa = {sum}",
+                k + 2
+            );
+        }
+    }
+
+    /// A right-hand side that depends on t: y0' = cos t (y0 = sin t), y1' = −2t·y1
+    /// (y1 = exp(−t²)). The nodes c_i, where each stage reads the time, matter only here: the
+    /// problems above are autonomous and pass with any c_i.
+    fn rhs_t(t: f64, y: &State) -> State {
+        [t.cos(), -2.0 * t * y[1], 0.0]
+    }
+
+    /// Fixed steps of size h from t = 0 to 2 (tolerances so loose nothing is rejected): the
+    /// largest error against sin 2 and exp(−4).
+    fn fixed_t(h: f64) -> f64 {
+        let tol = Tolerances {
+            rtol: 1.0,
+            atol: 1.0,
+            max_step: h,
+        };
+        let mut st = Dopri5::new(tol, h);
+        let (mut t, mut y) = (0.0, [0.0, 1.0, 0.0]);
+        let mut f0 = rhs_t(t, &y);
+        while t < 2.0 - 1e-12 {
+            let s = st.step(&mut rhs_t, t, &y, &f0, 2.0 - t).expect("step");
+            (t, y, f0) = (s.t1(), s.y1, s.f1);
+        }
+        (y[0] - 2f64.sin()).abs().max((y[1] - (-4f64).exp()).abs())
+    }
+
+    /// Halving the step divides the error by about 2⁵ = 32 on a time-dependent problem too.
+    #[test]
+    fn fifth_order_where_the_right_hand_side_depends_on_time() {
+        // Observed: 1.0e-7 at h = 0.1, 2.4e-9 at 0.05 (order 5.4). A wrong node c2 = 5 (for
+        // 1/5) gives 1.7e-5 and 8.3e-7: order 4.4.
+        let (e1, e2) = (fixed_t(0.1), fixed_t(0.05));
+        let order = (e1 / e2).log2();
+        assert!(e1 < 2e-7, "{e1:e} at h = 0.1");
+        assert!(order > 5.0 && order < 6.0, "order {order}: {e1:e} → {e2:e}");
+    }
+
     /// One large step of the oscillator y'' = −y from y(0) = 0, y'(0) = 1 (solution sin t).
     fn sine_step() -> Step<N> {
         let tol = Tolerances {

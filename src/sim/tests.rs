@@ -1594,3 +1594,93 @@ fn event_kinds_parse_from_their_names_and_labels_and_nothing_else() {
         assert_eq!(EventKind::parse(bad), None, "{bad:?}");
     }
 }
+
+/// A lock-up due with the shafts apart (a slip that turned round unseen, from rest say) is no
+/// lock-up: the clutch slips the other way, without an event, and the shafts keep their
+/// speeds (equalising 10 and 20 rad/s would throw energy away).
+#[test]
+fn a_lock_up_due_with_the_shafts_apart_slips_the_other_way() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Transition;
+    use super::model::{Mode, Model};
+    let s = scene("paper_config_b.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    for ((w1, w2), before, after) in [((10.0, 20.0), 1.0, -1.0), ((20.0, 10.0), -1.0, 1.0)] {
+        let mut y = m.initial_state();
+        (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (w1, w2);
+        let mut out = Transition {
+            ctx: super::model::Ctx {
+                mode: Mode::Shift(before),
+                ..m.initial_ctx()
+            },
+            y,
+            event: None,
+            stop: None,
+        };
+        DrivetrainGuard::LockUp.fire(&m, &mut out, 1.0);
+        assert_eq!(out.ctx.mode, Mode::Shift(after), "{w1} and {w2} rad/s");
+        assert!(out.event.is_none(), "{:?}", out.event);
+        assert_eq!(out.y, y, "the speeds stay");
+    }
+}
+
+/// The recorded clutch phase follows the shoes: open at rest on their stops, swinging out
+/// before they touch the drum, slipping on it, locked in second gear. The paper's run passes
+/// through all four in that order, and every frame's phase agrees with its shoe's swing and
+/// contact.
+#[test]
+fn the_clutch_phase_of_each_frame_follows_its_shoes() {
+    let s = scene("paper_config_b.toml");
+    let mut sink = VecSink::default();
+    simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    let mut order = Vec::new();
+    for f in &sink.frames {
+        let want = match (f.shoe.on_drum, f.gear) {
+            (true, Gear::Second) => ClutchPhase::Locked,
+            (true, _) => ClutchPhase::Slipping,
+            (false, _) if f.shoe.swing_angle > 0.0 => ClutchPhase::Swinging,
+            (false, _) => ClutchPhase::Open,
+        };
+        assert_eq!(f.clutch, want, "t = {} s", f.t);
+        if !order.contains(&f.clutch) {
+            order.push(f.clutch);
+        }
+    }
+    assert_eq!(
+        order,
+        [
+            ClutchPhase::Open,
+            ClutchPhase::Swinging,
+            ClutchPhase::Slipping,
+            ClutchPhase::Locked
+        ]
+    );
+}
+
+/// After a change of context, a guard sitting exactly at zero and falling is due at once (a
+/// second crossing at the same instant), one above zero is not. In a shift with the shoes
+/// off the drum and the shafts at ω1 = n1, ω2 = n2 rad/s, the one-way clutch's overrun
+/// ω2/n2 − ω1/n1 is exactly 0 and falls (the paper's 80 N·m speed the input up, the 30 N·m
+/// load slows the driven shaft): the downshift is due. Nudged 1e-3 rad/s apart it is not.
+#[test]
+fn a_guard_at_zero_and_falling_is_due_at_once() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Guard;
+    use super::model::{Ctx, Mode, Model};
+    let s = scene("paper_config_b.toml");
+    let g = &s.system.gearbox;
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut y = m.initial_state();
+    (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (g.first_ratio, g.second_ratio);
+    assert_eq!(g.overrun(g.first_ratio, g.second_ratio), 0.0);
+    let mut ctx = Ctx {
+        mode: Mode::Shift(1.0),
+        ..m.initial_ctx()
+    };
+    assert_eq!(
+        m.settle(&mut ctx, 0.0, &y, None, &[]),
+        Some(Guard::Drivetrain(DrivetrainGuard::Downshift))
+    );
+    y[super::state::OMEGA2] += 1e-3;
+    assert_eq!(m.settle(&mut ctx, 0.0, &y, None, &[]), None);
+}
