@@ -89,7 +89,13 @@ impl FrameSampler {
         self.times.clear();
         let grid = |times: &mut Vec<f64>, lo: f64, hi: f64, rate: f64| {
             let mut k = (lo * rate).floor() + 1.0;
-            while k / rate <= hi {
+            // At most (hi − lo)·rate + 1 points (2 for rounding): a bounded loop, so a wrong
+            // comparison gives wrong frames, not a run that never ends.
+            let most = ((hi - lo) * rate).max(0.0) as usize + 2;
+            for _ in 0..most {
+                if k / rate > hi {
+                    break;
+                }
                 times.push(k / rate);
                 k += 1.0;
             }
