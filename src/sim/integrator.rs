@@ -575,6 +575,33 @@ mod tests {
         assert!(ratio > 3.0 && ratio < 12.0, "ratio {ratio}");
     }
 
+    /// Approaching a singularity, y' = 1/(1000 − t), the steps shrink until they reach the
+    /// floor 1e-14·|t| (1e-11 s here), which is an error, not a step: below it t + h would
+    /// round back to t (the spacing of doubles at 1000 is 1.1e-13).
+    #[test]
+    fn a_step_below_the_floor_is_an_error() {
+        let tol = Tolerances {
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_step: 1.0,
+        };
+        let mut st = Dopri5::new(tol, 1e-3);
+        let mut sing = |t: f64, _y: &State| [1.0 / (1000.0 - t), 0.0, 0.0];
+        let (mut t, mut y) = (999.0, [0.0; N]);
+        let mut f0 = sing(t, &y);
+        for _ in 0..100_000 {
+            match st.step(&mut sing, t, &y, &f0, 2.0) {
+                Ok(s) => (t, y, f0) = (s.t1(), s.y1, s.f1),
+                Err(e) => {
+                    assert!(e.t > 999.99 && e.t < 1000.0, "at {}", e.t);
+                    assert!(e.h <= 1e-11 && e.h > 1e-12, "h = {:e}", e.h);
+                    return;
+                }
+            }
+        }
+        panic!("no error by t = {t}");
+    }
+
     /// The tableau's row sums: each stage reads the time its coefficients imply,
     /// c_i = Σ_j a_ij.
     #[test]

@@ -1684,3 +1684,81 @@ fn a_guard_at_zero_and_falling_is_due_at_once() {
     y[super::state::OMEGA2] += 1e-3;
     assert_eq!(m.settle(&mut ctx, 0.0, &y, None, &[]), None);
 }
+
+/// The thermal nodes join the step control only when they are too fast to ride on the
+/// mechanics' steps: their largest rate (2·G_c + G_still + (G_10 − G_still)·(50/10)^0.8)/C
+/// times the largest step above 1. With G_c = 0, G_still = 1 W/K, G_10 = 11 W/K and
+/// 5^0.8 = 3.623 898, the drum's rate is 37.238 98/C_d: C_d = 37 J/K gives 1.0065 per second
+/// (stiff at a 1 s step), 37.5 J/K gives 0.9930 (not).
+#[test]
+fn thermal_nodes_join_the_step_control_only_when_too_fast() {
+    use super::model::Model;
+    use crate::physics::Cooling;
+    let s = scene("scooter_config_a.toml");
+    let base = Model::new(&s.system, 1.0).heat.expect("thermal nodes");
+    let controlled = |c_d: f64| {
+        let mut m = Model::new(&s.system, 1.0);
+        m.heat = Some(crate::physics::thermal::Nodes {
+            drum_capacity: c_d,
+            shoe_capacity: 1e9,
+            contact: 0.0,
+            drum_cooling: Cooling {
+                still: 1.0,
+                at_10_m_s: 11.0,
+            },
+            shoe_cooling: Cooling {
+                still: 0.0,
+                at_10_m_s: 0.0,
+            },
+            ..base
+        });
+        m.layout().controlled().contains(&super::state::DRUM_T)
+    };
+    assert!(controlled(37.0));
+    assert!(!controlled(37.5));
+    assert!(
+        !Model::new(&s.system, 1.0)
+            .layout()
+            .controlled()
+            .contains(&super::state::DRUM_T),
+        "the defaults ride on the mechanics' steps"
+    );
+}
+
+/// A context that rolls backwards reads the road load for that direction even when the
+/// rider's command was worked out going forwards (the roll-back guard asks exactly that):
+/// rolling resistance then pushes forward. At 1 rad/s of output on WMTC part 1, the load is
+/// the scooter's own load_torque(ω, backward = true), not the forward one.
+#[test]
+fn a_backward_context_reads_the_backward_road_load() {
+    use super::model::{Ctx, Mode, Model};
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let Drive::Cycle(c) = &s.system.drive else {
+        panic!("a cycle")
+    };
+    let g = &s.system.gearbox;
+    let mut y = m.initial_state();
+    (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (g.first_ratio, g.second_ratio);
+    let mut ctx = Ctx {
+        mode: Mode::First,
+        ..m.initial_ctx()
+    };
+    ctx.rider.set_hold(false);
+    ctx.rider.braking = false;
+    let t = 20.0;
+    ctx.phase = c.trace.segment(t);
+    let forward = m.rider(&ctx, t, &y).expect("a rider");
+    let back = Ctx {
+        backward: true,
+        ..ctx
+    };
+    let d = m.dynamics_with(&back, t, &y, Some(&forward));
+    let w_out = 1.0;
+    let want = c.load_torque(ctx.phase, t, w_out, true);
+    assert!(
+        (want - c.load_torque(ctx.phase, t, w_out, false)).abs() > 1.0,
+        "the directions differ"
+    );
+    assert_eq!(d.t_out, want);
+}
