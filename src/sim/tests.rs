@@ -1762,3 +1762,36 @@ fn a_backward_context_reads_the_backward_road_load() {
     );
     assert_eq!(d.t_out, want);
 }
+
+/// The trace-miss guard measures the speed error against the tolerance from the side the
+/// context is on: 0.1 m/s behind the trace, with the default 2 km/h (0.5556 m/s) tolerance,
+/// it reads tol − 0.1 = 0.4556 on the trace (no miss coming) and 0.1 − tol = −0.4556 when
+/// missing (back on the trace: the miss ends).
+#[test]
+fn the_trace_miss_guard_reads_the_error_against_the_tolerance() {
+    use super::guards::Memo;
+    use super::model::{Ctx, Mode, Model};
+    use super::rider::RiderGuard;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let Drive::Cycle(c) = &s.system.drive else {
+        panic!("a cycle")
+    };
+    let t = 20.0;
+    let v = c.trace.speed(t) - 0.1;
+    let n2 = s.system.gearbox.second_ratio;
+    let mut y = m.initial_state();
+    y[super::state::OMEGA2] = v * n2 / c.scooter.rear_wheel_radius;
+    y[super::state::OMEGA1] = y[super::state::OMEGA2] * s.system.gearbox.first_ratio / n2;
+    let mut ctx = Ctx {
+        mode: Mode::First,
+        ..m.initial_ctx()
+    };
+    ctx.phase = c.trace.segment(t);
+    let tol = 2.0 / 3.6;
+    for (missing, want) in [(false, tol - 0.1), (true, 0.1 - tol)] {
+        ctx.rider.missing = missing;
+        let g = RiderGuard::Miss.value(&m, &ctx, t, &y, &mut Memo::default());
+        assert!((g - want).abs() < 1e-12, "missing {missing}: {g} vs {want}");
+    }
+}
