@@ -586,7 +586,11 @@ mod tests {
         let mut st = Dop853::new(tol, h);
         let (mut t, mut y) = (0.0, [1.0, 0.0, 1.0]);
         let mut f0 = rhs(t, &y);
+        let mut steps = 0;
         while t < 5.0 - 1e-12 {
+            // Fixed steps: 5.0/h of them; more is a controller that rejects (a runaway).
+            steps += 1;
+            assert!(steps as f64 <= 5.0 / h + 2.0, "{steps} steps for h = {h}");
             let s = st.step(&mut rhs, t, &y, &f0, 5.0 - t).expect("step");
             (t, y, f0) = (s.t1(), s.y1, s.f1);
         }
@@ -652,7 +656,11 @@ mod tests {
         let mut st = Dop853::new(tol, h);
         let (mut t, mut y) = (0.0, [0.0, 1.0, 0.0]);
         let mut f0 = rhs_t(t, &y);
+        let mut steps = 0;
         while t < 2.0 - 1e-12 {
+            // Fixed steps: 2.0/h of them; more is a controller that rejects (a runaway).
+            steps += 1;
+            assert!(steps as f64 <= 2.0 / h + 2.0, "{steps} steps for h = {h}");
             let s = st.step(&mut rhs_t, t, &y, &f0, 2.0 - t).expect("step");
             (t, y, f0) = (s.t1(), s.y1, s.f1);
         }

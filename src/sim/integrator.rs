@@ -557,6 +557,8 @@ mod tests {
             y = s.y1;
             f0 = s.f1;
             steps += 1;
+            // A broken error estimate shrinks the steps without end: fail, not hang.
+            assert!(steps < 10_000, "runaway: {steps} steps by t = {t}");
         }
         (y, steps)
     }
@@ -641,7 +643,11 @@ mod tests {
         let mut st = Dopri5::new(tol, h);
         let (mut t, mut y) = (0.0, [0.0, 1.0, 0.0]);
         let mut f0 = rhs_t(t, &y);
+        let mut steps = 0;
         while t < 2.0 - 1e-12 {
+            // Fixed steps: 2.0/h of them; more is a controller that rejects (a runaway).
+            steps += 1;
+            assert!(steps as f64 <= 2.0 / h + 2.0, "{steps} steps for h = {h}");
             let s = st.step(&mut rhs_t, t, &y, &f0, 2.0 - t).expect("step");
             (t, y, f0) = (s.t1(), s.y1, s.f1);
         }

@@ -71,10 +71,10 @@ impl Default for FrameRate {
 /// takes 4500 steps, its 1e-12 reference 8000).
 pub const MAX_STEPS: u64 = 20_000_000;
 
-/// The default step limit inside the crate's own unit tests: 2.8 times the most any of them
-/// takes (8924, the 1e-12 reference of a WMTC ride), so that a broken coefficient or force
-/// fails a test in seconds wherever it runs a simulation (the sweep's, the viewer's and the
-/// wear study's tests too), instead of grinding towards [`MAX_STEPS`] past the mutation
+/// The default step limit inside the crate's own unit tests: 2.3 times the most attempts
+/// (accepted and rejected steps) any of them makes (10 857), so that a broken coefficient or
+/// force fails a test in seconds wherever it runs a simulation (the sweep's, the viewer's and
+/// the wear study's tests too), instead of grinding towards [`MAX_STEPS`] past the mutation
 /// measure's timeout.
 pub const TEST_MAX_STEPS: u64 = 25_000;
 
@@ -91,7 +91,8 @@ pub struct SimOptions {
     pub frames: FrameRate,
     /// The Runge–Kutta pair.
     pub method: Method,
-    /// More accepted steps than this is a runaway: the run stops with an error.
+    /// More step attempts (accepted and rejected) than this is a runaway: the run stops
+    /// with an error.
     pub max_steps: u64,
 }
 
@@ -680,7 +681,7 @@ pub enum SimError {
         h: f64,
     },
     /// Too many steps: a runaway.
-    #[error("more than {steps} steps by t = {t:.6} s")]
+    #[error("more than {steps} step attempts by t = {t:.6} s")]
     StepLimit {
         /// Time, s.
         t: f64,

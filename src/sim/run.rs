@@ -612,10 +612,13 @@ impl Run<'_> {
             return Ok(None);
         }
         self.steps += 1;
-        if self.steps > self.opts.max_steps {
+        // Attempts, not only accepted steps (as Hairer's nmax): a broken error estimate that
+        // rejects nearly every try is a runaway too.
+        let attempts = self.steps + lp.stepper.control().rejected;
+        if attempts > self.opts.max_steps {
             return Err(SimError::StepLimit {
                 t: self.t,
-                steps: self.steps,
+                steps: attempts,
             }
             .into());
         }

@@ -888,6 +888,7 @@ fn a_node_heated_at_constant_power_settles_at_ambient_plus_p_over_g() {
     let (mut t, mut y) = (0.0, [0.0; N]);
     y[0] = ta;
     let mut f0 = f(0.0, &y);
+    let mut steps = 0;
     for t_check in [50.0, 300.0, 2000.0] {
         while t < t_check {
             let step = stepper
@@ -896,6 +897,8 @@ fn a_node_heated_at_constant_power_settles_at_ambient_plus_p_over_g() {
             t = step.t1();
             y = step.y1;
             f0 = step.f1;
+            steps += 1;
+            assert!(steps < TEST_STEP_CAP, "runaway: {steps} steps by t = {t}");
         }
         let want = ta + p / g * (1.0 - (-g * t / cap).exp());
         assert!(
