@@ -142,6 +142,17 @@ impl ShiftTracker {
 mod tests {
     use super::*;
 
+    /// The lock-up step is α2 after minus before: from 1.5 to 4.0 rad/s² is +2.5, from 3.0
+    /// down to −1.0 is −4.0.
+    #[test]
+    fn lock_up_steps_are_after_minus_before() {
+        let s = ShiftSummary {
+            lock_up_accels: vec![[1.5, 4.0], [3.0, -1.0]],
+            ..ShiftSummary::default()
+        };
+        assert_eq!(s.lock_up_steps(), vec![2.5, -4.0]);
+    }
+
     #[test]
     fn a_statistic_by_hand() {
         let s = Stat::of(&[1.0, 4.0, 2.5]);
