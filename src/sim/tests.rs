@@ -1798,3 +1798,38 @@ fn the_trace_miss_guard_reads_the_error_against_the_tolerance() {
         assert!((g - want).abs() < 1e-12, "missing {missing}: {g} vs {want}");
     }
 }
+
+/// In first gear the one-way clutch ties the shafts (ω2 = r21·ω1), and the drum's cooling
+/// factor is taken as the shoes' times (drum speed / carrier speed)^0.8, worked out once.
+/// It must equal the factor read at the drum's own speed, as a shift computes it. With
+/// n2/n1 = 5/9 that ratio is (5/9)^0.8 = 0.625 in A and (9/5)^0.8 = 1.600 in B, so a factor
+/// applied the wrong way round moves the drum's rate by about 2.6 times.
+#[test]
+fn first_gear_cools_the_drum_as_its_own_speed_says() {
+    use super::model::{Ctx, Mode, Model};
+    for name in ["scooter_config_a.toml", "scooter_config_b.toml"] {
+        let s = scene(name);
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        let g = &s.system.gearbox;
+        let mut y = m.initial_state();
+        (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (600.0, 600.0 * g.r21());
+        y[super::state::DRUM_T] += 80.0;
+        y[super::state::LINING_T] += 60.0;
+        let rates = |mode| {
+            let ctx = Ctx {
+                mode,
+                on_drum: true,
+                ..m.initial_ctx()
+            };
+            let mut f = [0.0; N];
+            m.thermal_rates(&ctx, &y, 1000.0, &mut f);
+            (f[super::state::DRUM_T], f[super::state::LINING_T])
+        };
+        let (first, shift) = (rates(Mode::First), rates(Mode::Shift(1.0)));
+        assert!(
+            (first.0 - shift.0).abs() < 1e-12 * shift.0.abs(),
+            "{name}: {first:?} vs {shift:?}"
+        );
+        assert!((first.1 - shift.1).abs() < 1e-12 * shift.1.abs(), "{name}");
+    }
+}
