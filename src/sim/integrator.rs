@@ -250,7 +250,7 @@ pub struct Attempt {
 pub(super) const MAX_TRIES: u32 = 100;
 
 /// The step size fell below what floating point can resolve, or no step size passed within
-/// [`MAX_TRIES`] attempts.
+/// `MAX_TRIES` (100) attempts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepTooSmall {
     /// Time at which it happened, s.
