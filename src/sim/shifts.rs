@@ -142,8 +142,8 @@ impl ShiftTracker {
 mod tests {
     use super::*;
 
-    /// The lock-up step is α2 after minus before: from 1.5 to 4.0 rad/s² is +2.5, from 3.0
-    /// down to −1.0 is −4.0.
+    /// The lock-up and downshift steps are α2 after minus before: from 1.5 to 4.0 rad/s² is
+    /// +2.5, from 3.0 down to −1.0 is −4.0.
     #[test]
     fn lock_up_steps_are_after_minus_before() {
         let s = ShiftSummary {
@@ -151,6 +151,13 @@ mod tests {
             ..ShiftSummary::default()
         };
         assert_eq!(s.lock_up_steps(), vec![2.5, -4.0]);
+        // The same for the downshifts: 2.0 → −0.5 is −2.5.
+        let d = ShiftSummary {
+            downshift_accels: vec![[2.0, -0.5]],
+            ..ShiftSummary::default()
+        };
+        assert_eq!(d.downshift_steps(), vec![-2.5]);
+        assert!(d.lock_up_steps().is_empty());
     }
 
     #[test]
