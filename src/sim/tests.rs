@@ -6,30 +6,18 @@ use crate::scene::Scenario;
 use crate::units::rad_s_to_rpm;
 use std::path::Path;
 
-/// The step limit of the tests' runs (see [`TEST_MAX_STEPS`], the default of every unit test).
-/// At 200 000 a mutant that shrank the steps to 1e-8 s took 24 s to fail, past the mutation
-/// measure's timeout when two such tests shared the cores.
-const TEST_STEP_CAP: u64 = TEST_MAX_STEPS;
-
+/// The step limit of the tests' runs is [`TEST_MAX_STEPS`], the default of every unit test's
+/// `SimOptions` (at 200 000 a mutant that shrank the steps to 1e-8 s took 24 s to fail, past
+/// the mutation measure's timeout when two such tests shared the cores).
 fn scene(name: &str) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
         .join(name);
-    let mut s = Scenario::load(&path, &[]).expect("shipped scene is valid");
-    s.sim.max_steps = TEST_STEP_CAP;
-    s
-}
-
-/// A scene's options with the tests' step limit.
-fn capped(o: &SimOptions) -> SimOptions {
-    SimOptions {
-        max_steps: TEST_STEP_CAP,
-        ..*o
-    }
+    Scenario::load(&path, &[]).expect("shipped scene is valid")
 }
 
 fn run(s: &Scenario) -> RunSummary {
-    simulate(&s.system, &capped(&s.sim), &mut NullSink).expect("simulation runs")
+    simulate(&s.system, &s.sim, &mut NullSink).expect("simulation runs")
 }
 
 fn kinds(r: &RunSummary) -> Vec<&'static str> {
@@ -139,8 +127,8 @@ fn identical_runs_give_identical_frames() {
     let s = scene("paper_config_b.toml");
     let mut one = VecSink::default();
     let mut two = VecSink::default();
-    simulate(&s.system, &capped(&s.sim), &mut one).expect("runs");
-    simulate(&s.system, &capped(&s.sim), &mut two).expect("runs");
+    simulate(&s.system, &s.sim, &mut one).expect("runs");
+    simulate(&s.system, &s.sim, &mut two).expect("runs");
     assert!(!one.frames.is_empty());
     assert_eq!(one.frames, two.frames);
     assert_eq!(one.events, two.events);
@@ -185,7 +173,7 @@ fn first_gear_with_an_open_clutch_matches_the_closed_form() {
         ..SimOptions::default()
     };
     let mut sink = VecSink::default();
-    let r = simulate(&sys, &capped(&opts), &mut sink).expect("runs");
+    let r = simulate(&sys, &opts, &mut sink).expect("runs");
     assert_eq!(kinds(&r), ["operating_limit"]);
     for f in &sink.frames {
         let expected = if f.t <= 4.0 {
@@ -220,7 +208,7 @@ fn first_gear_with_an_open_clutch_matches_the_closed_form() {
 fn clutch_torque_is_continuous_at_contact_and_slip_closes_at_lock_up() {
     let s = scene("paper_config_a.toml");
     let mut sink = VecSink::default();
-    simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let contact = sink
         .frames
         .iter()
@@ -276,7 +264,7 @@ fn clutch_torque_is_continuous_at_contact_and_slip_closes_at_lock_up() {
 fn dense_frames_around_events() {
     let s = scene("paper_config_a.toml");
     let mut sink = VecSink::default();
-    simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let lock_t = sink.events[2].t;
     let near = sink
         .frames
@@ -311,7 +299,7 @@ fn hysteresis_releases_the_shoes_below_the_contact_speed() {
     p.corrections.disengagement_hysteresis = true;
     s.system.clutch = Clutch::new(p).expect("valid");
     let mut sink = VecSink::default();
-    let r = simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
     // Between the release and contact speeds the shoes rest on the drum without pressure.
     let (we, wr) = (
         s.system.clutch.contact_speed(),
@@ -382,7 +370,7 @@ fn a_braked_input_stops_and_is_held_while_the_driven_shaft_coasts() {
         p[1].load_torque = 0.0;
     }
     let mut sink = VecSink::default();
-    let r = simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let held: Vec<&Frame> = sink
         .frames
         .iter()
@@ -417,7 +405,7 @@ fn the_motor_table_segments_are_crossed_as_events_and_its_top_ends_the_run() {
         torque: vec![35.0, 30.0, 20.0],
     };
     let mut sink = VecSink::default();
-    let r = simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let last = r.events.last().expect("events");
     assert_eq!(last.kind, EventKind::OperatingLimit);
     assert!(
@@ -463,7 +451,7 @@ fn a_held_input_is_released_when_the_drive_torque_returns() {
         });
     }
     let mut sink = VecSink::default();
-    simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let held = sink
         .frames
         .iter()
@@ -584,7 +572,7 @@ fn a_trace_too_steep_to_follow_is_reported_as_missed() {
 fn at_a_stop_the_vehicle_is_held_without_creep_or_chattering() {
     let (s, _dir) = cycle_scene(GENTLE, "");
     let mut sink = VecSink::default();
-    let r = simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
     // Stopped from the start until the rider lets go of the brake (a preview before the trace
     // rises at 5 s) and again from the stop on: speeds exactly zero, the brake held, and no
     // event between the stop and the end of the run.
@@ -712,9 +700,7 @@ fn with_sets(name: &str, sets: &[&str]) -> Scenario {
         .join("scenes")
         .join(name);
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let mut s = Scenario::load(&path, &sets).expect("valid overrides");
-    s.sim.max_steps = TEST_STEP_CAP;
-    s
+    Scenario::load(&path, &sets).expect("valid overrides")
 }
 
 fn event_bits(r: &RunSummary) -> Vec<(&'static str, u64, u64, u64)> {
@@ -742,7 +728,7 @@ fn the_thermal_states_change_no_event_and_no_energy() {
         let with = run(&s);
         let mut bare = s.system.clone();
         bare.thermal = None;
-        let without = simulate(&bare, &capped(&s.sim), &mut NullSink).expect("runs");
+        let without = simulate(&bare, &s.sim, &mut NullSink).expect("runs");
         assert_eq!(event_bits(&with), event_bits(&without), "{name}");
         assert_eq!(with.energy, without.energy, "{name}");
         assert!(with.thermal.is_some() && without.thermal.is_none());
@@ -898,7 +884,7 @@ fn a_node_heated_at_constant_power_settles_at_ambient_plus_p_over_g() {
             y = step.y1;
             f0 = step.f1;
             steps += 1;
-            assert!(steps < TEST_STEP_CAP, "runaway: {steps} steps by t = {t}");
+            assert!(steps < TEST_MAX_STEPS, "runaway: {steps} steps by t = {t}");
         }
         let want = ta + p / g * (1.0 - (-g * t / cap).exp());
         assert!(
@@ -965,7 +951,7 @@ fn a_warm_rest_leaves_the_later_steps_and_events_as_they_were() {
     let with = run(&s);
     let mut bare = s.system.clone();
     bare.thermal = None;
-    let without = simulate(&bare, &capped(&s.sim), &mut NullSink).expect("runs");
+    let without = simulate(&bare, &s.sim, &mut NullSink).expect("runs");
     // The vehicle stops, rests warm, and locks up again after driving off.
     assert!(with.count(EventKind::LockUp) >= 2, "{:?}", kinds(&with));
     assert_eq!(event_bits(&with), event_bits(&without));
@@ -1126,7 +1112,7 @@ fn a_grade_the_brake_cannot_hold_rolls_the_vehicle_back() {
     )
     .expect("valid");
     let mut sink = VecSink::default();
-    let r = simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let backs = r.count(EventKind::RollBack);
     assert!(backs >= 8, "{:?}", kinds(&r));
     let c = r.cycle.as_ref().expect("cycle");
@@ -1481,7 +1467,7 @@ fn transitions_that_undid_each_other_now_separate() {
         ],
     )
     .expect("valid");
-    let r = simulate(&s.system, &capped(&s.sim), &mut NullSink).expect("runs through");
+    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("runs through");
     assert_eq!(r.end_time, 120.0);
     assert!(r.energy.closes());
     assert!(
@@ -1503,7 +1489,7 @@ fn a_drum_that_would_melt_stops_the_run_with_its_reason() {
         &["load.phases.0.input_torque_nm=50000".into()],
     )
     .expect("valid");
-    let e = simulate(&r.system, &capped(&r.sim), &mut NullSink).expect_err("melts");
+    let e = simulate(&r.system, &r.sim, &mut NullSink).expect_err("melts");
     assert!(
         matches!(&e, SimError::OutsideModel { what, .. } if what.contains("1500 °C")),
         "{e}"
@@ -1635,7 +1621,7 @@ fn a_lock_up_due_with_the_shafts_apart_slips_the_other_way() {
 fn the_clutch_phase_of_each_frame_follows_its_shoes() {
     let s = scene("paper_config_b.toml");
     let mut sink = VecSink::default();
-    simulate(&s.system, &capped(&s.sim), &mut sink).expect("runs");
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let mut order = Vec::new();
     for f in &sink.frames {
         let want = match (f.shoe.on_drum, f.gear) {
