@@ -850,20 +850,22 @@ mod tests {
         );
     }
 
+    /// The default nodes, and a lining whose μ falls linearly from 0.45/0.4 (static/dynamic)
+    /// at `cold` to 0.25/0.2 at `hot` (K).
+    fn nodes_and_falling_table(cold: f64, hot: f64) -> (Nodes, FrictionTable) {
+        let nodes = Nodes::new(&ThermalParams::default(), &clutch());
+        let table =
+            FrictionTable::new(vec![cold, hot], vec![0.45, 0.25], vec![0.4, 0.2]).expect("valid");
+        (nodes, table)
+    }
+
     #[test]
     fn the_interface_mu_solves_the_fixed_point_by_hand() {
         // μ_d falls linearly from 0.4 at 100 °C to 0.2 at 300 °C; the torque is 100 N·m per
         // unit μ at a slip of 100 rad/s on a drum at 150 °C. With c the rise per watt at this
         // slip, T_i = 150 °C + 1e4·c·μ and μ = 0.4 − 0.001·(T_i − 100 °C), so
         // μ = 0.35/(1 + 10·c).
-        let c = clutch();
-        let nodes = Nodes::new(&ThermalParams::default(), &c);
-        let table = FrictionTable::new(
-            vec![c_to_k(100.0), c_to_k(300.0)],
-            vec![0.45, 0.25],
-            vec![0.4, 0.2],
-        )
-        .expect("valid");
+        let (nodes, table) = nodes_and_falling_table(c_to_k(100.0), c_to_k(300.0));
         let per_watt = nodes.interface.rise(1.0, 100.0);
         let want = 0.35 / (1.0 + 10.0 * per_watt);
         let mu = nodes.interface_mu(&table, c_to_k(150.0), 100.0, |mu| 100.0 * mu);
@@ -886,14 +888,7 @@ mod tests {
     #[test]
     fn the_interface_mu_converges_on_a_curved_fixed_point_in_few_evaluations() {
         const CALLS_BOUND: usize = 7;
-        let c = clutch();
-        let nodes = Nodes::new(&ThermalParams::default(), &c);
-        let table = FrictionTable::new(
-            vec![c_to_k(100.0), c_to_k(300.0)],
-            vec![0.45, 0.25],
-            vec![0.4, 0.2],
-        )
-        .expect("valid");
+        let (nodes, table) = nodes_and_falling_table(c_to_k(100.0), c_to_k(300.0));
         let k = nodes.interface.rise(1.0, 100.0);
         let (qa, qb, qc) = (40.0 * k, 1.0 + 10.0 * k, -0.35);
         let want = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
@@ -914,14 +909,7 @@ mod tests {
     #[test]
     fn the_interface_mu_of_a_steep_table_ends_on_its_bracket() {
         const CALLS_BOUND: usize = 14;
-        let c = clutch();
-        let nodes = Nodes::new(&ThermalParams::default(), &c);
-        let table = FrictionTable::new(
-            vec![c_to_k(200.0), c_to_k(200.0) + 1e-3],
-            vec![0.45, 0.25],
-            vec![0.4, 0.2],
-        )
-        .expect("valid");
+        let (nodes, table) = nodes_and_falling_table(c_to_k(200.0), c_to_k(200.0) + 1e-3);
         let slip = 100.0;
         let per_watt = nodes.interface.rise(1.0, slip);
         let torque_per_mu = 50.0 / (0.3 * per_watt * slip);
