@@ -743,6 +743,34 @@ mod tests {
         );
     }
 
+    /// Approaching a singularity, y' = 1/(1000 − t), the steps shrink until they reach the
+    /// floor 1e-14·|t| (1e-11 s here), and the step gives up there, within one cut of the
+    /// floor (a cut is at most ×1/10): not after shrinking on to the try limit, and not before
+    /// the singularity's last 0.01 s.
+    #[test]
+    fn a_step_below_the_floor_is_an_error() {
+        let tol = Tolerances {
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_step: 1.0,
+        };
+        let mut st = Dop853::new(tol, 1e-3);
+        let mut sing = |t: f64, _y: &[f64; 3]| [1.0 / (1000.0 - t), 0.0, 0.0];
+        let (mut t, mut y) = (999.0, [0.0; 3]);
+        let mut f0 = sing(t, &y);
+        for _ in 0..100_000 {
+            match st.step(&mut sing, t, &y, &f0, 2.0) {
+                Ok(s) => (t, y, f0) = (s.t1(), s.y1, s.f1),
+                Err(e) => {
+                    assert!(e.t > 999.99 && e.t < 1000.0, "at {}", e.t);
+                    assert!(e.h <= 1e-11 && e.h > 1e-12, "h = {:e}", e.h);
+                    return;
+                }
+            }
+        }
+        panic!("no error by t = {t}");
+    }
+
     /// A step cut short by the caller's limit (a breakpoint just ahead) says nothing against
     /// the longer step proposed before it: when the short step's error allows its largest
     /// growth (×6), the proposal comes back, not 6 × the short step.
