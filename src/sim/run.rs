@@ -161,6 +161,12 @@ fn crossing(g0: f64, g1: f64, g: impl Fn(f64) -> f64) -> Option<Crossing> {
     (g1 < g0).then_some(Crossing::AtStart)
 }
 
+/// Whether a crossing at `t` comes before the earliest found so far; at the same instant the
+/// one found first (earlier in [`PRECEDENCE`]) stays.
+fn earlier(first: Option<(f64, Guard)>, t: f64) -> bool {
+    first.is_none_or(|(t_first, _)| t < t_first)
+}
+
 /// The laws every accepted stretch keeps, from the state `y0` at its start to its end: no speed
 /// below zero unless the vehicle rolls back, and then none above (a stop is located either
 /// way), and no slip heat below zero (the clutch's frozen slip direction is the slip's).
@@ -823,7 +829,7 @@ impl Run<'_> {
                 None => continue,
                 Some(Crossing::Within(a, b)) => (a, b),
                 Some(Crossing::AtStart) => {
-                    if first.is_none_or(|(t, _)| step.t0 < t) {
+                    if earlier(first, step.t0) {
                         first = Some((step.t0, guard));
                     }
                     continue;
@@ -841,7 +847,7 @@ impl Run<'_> {
                         trace.is_some().then_some(&mut iterations),
                     );
             let t_root = step.t0 + s * step.h;
-            if first.is_none_or(|(t, _)| t_root < t) {
+            if earlier(first, t_root) {
                 first = Some((t_root, guard));
                 if let Some(t) = trace.as_deref_mut() {
                     t.clear();
@@ -1040,5 +1046,94 @@ impl Run<'_> {
             fs.flush_older_than(&self.model, f64::INFINITY, |f| sink.frame(&f))?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A crossing as plain numbers: the bracket's ends (s, g), or `None` for one at the start.
+    fn bracket(c: Crossing) -> Option<((f64, f64), (f64, f64))> {
+        match c {
+            Crossing::Within(a, b) => Some((a, b)),
+            Crossing::AtStart => None,
+        }
+    }
+
+    /// A guard above zero at the start and at or below it at the end crosses over the whole
+    /// step; one that ends above zero, or NaN at either end, does not cross.
+    #[test]
+    fn a_guard_from_above_crosses_over_the_whole_step() {
+        let never = |_: f64| panic!("no sample needed");
+        let c = crossing(2.0, -1.0, never).map(bracket);
+        assert_eq!(c, Some(Some(((0.0, 2.0), (1.0, -1.0)))));
+        assert_eq!(
+            crossing(2.0, 0.0, never).map(bracket),
+            Some(Some(((0.0, 2.0), (1.0, 0.0))))
+        );
+        assert!(crossing(-1.0, 0.5, never).is_none());
+        assert!(crossing(1.0, f64::NAN, never).is_none());
+        assert!(crossing(f64::NAN, -1.0, never).is_none());
+    }
+
+    /// From zero, the guard g(s) = s·(1/2 − s) rises, peaks at s = 1/4 and is back at zero at
+    /// s = 1/2: the crossing lies between the last sixteenth above zero, s = 7/16 (g = 7/256),
+    /// and the first at or below it, s = 8/16 (g = 0).
+    #[test]
+    fn an_excursion_from_zero_is_bracketed_by_the_samples() {
+        let g = |s: f64| s * (0.5 - s);
+        let c = crossing(0.0, g(1.0), g).map(bracket);
+        assert_eq!(c, Some(Some(((7.0 / 16.0, 7.0 / 256.0), (0.5, 0.0)))));
+    }
+
+    /// An excursion shorter than a sixteenth, g(s) = s·(1/100 − s), is found by halving towards
+    /// the start: 1/32 and 1/64 are below zero, 1/128 is above (g = 1/128·(1/100 − 1/128)).
+    #[test]
+    fn a_short_excursion_is_found_by_halving() {
+        let g = |s: f64| s * (0.01 - s);
+        let c = crossing(0.0, g(1.0), g).map(bracket);
+        let (s_a, s_b) = (1.0 / 128.0, 1.0 / 64.0);
+        assert_eq!(c, Some(Some(((s_a, g(s_a)), (s_b, g(s_b))))));
+    }
+
+    /// With no sample above zero, a guard that falls from zero crossed at the step's start; one
+    /// that stays at zero does not cross.
+    #[test]
+    fn a_guard_falling_from_zero_crossed_at_the_start() {
+        assert_eq!(crossing(0.0, -1.0, |s| -s).map(bracket), Some(None));
+        assert!(crossing(0.0, 0.0, |_| 0.0).is_none());
+    }
+
+    /// A speed below −1e-6 rad/s at a step's end, without a located stop, breaks the run's
+    /// laws; rounding within the floor does not. Rolling back the sign turns round.
+    #[test]
+    fn a_shaft_turning_the_wrong_way_is_an_invariant_error() {
+        let y0 = [0.0; st::N];
+        let at = |i: usize, w: f64| {
+            let mut y = y0;
+            y[i] = w;
+            Step::constant(1.0, 0.5, y)
+        };
+        for i in [st::OMEGA1, st::OMEGA2] {
+            for (w, backward) in [(-1e-3, false), (1e-3, true)] {
+                let e = check_invariants(&y0, &at(i, w), backward).expect_err("wrong way");
+                assert!(matches!(e, SimError::Invariant { t: 1.5, .. }), "{e:?}");
+            }
+            for (w, backward) in [(-5e-7, false), (5e-7, true), (1e-3, false), (-1e-3, true)] {
+                check_invariants(&y0, &at(i, w), backward)
+                    .expect("within the floor, or the right way");
+            }
+        }
+    }
+
+    /// The earlier of two crossings wins; at the same instant the first found stays.
+    #[test]
+    fn the_earlier_crossing_wins() {
+        let shoe = Guard::Drivetrain(super::super::drivetrain::DrivetrainGuard::Shoe);
+        assert!(earlier(None, 5.0));
+        assert!(earlier(Some((5.0, shoe)), 4.0));
+        assert!(!earlier(Some((5.0, shoe)), 5.0));
+        assert!(!earlier(Some((5.0, shoe)), 6.0));
     }
 }
