@@ -1396,6 +1396,12 @@ fn two_laps_from_cold_are_one_cold_lap_then_one_warm_lap() {
     // The run's totals cover both laps.
     let c = two.cycle.as_ref().expect("cycle");
     assert_eq!(c.duration, 1200.0);
+    // Each lap rides the trace's lap, within the rider's 1 %, and the two make the run.
+    for lap in [first, second] {
+        let d = c.trace_distance / 2.0;
+        assert!((lap.distance - d).abs() < 0.01 * d, "{lap:?} vs {d} m");
+    }
+    assert!((first.distance + second.distance - c.distance).abs() < 1e-9 * c.distance);
     assert!((first.clutch_heat + second.clutch_heat - two.energy.clutch_heat).abs() < 1e-6);
     assert_eq!(
         two.thermal.expect("thermal").drum_peak,
@@ -1613,6 +1619,118 @@ fn a_lock_up_due_with_the_shafts_apart_slips_the_other_way() {
     }
 }
 
+/// A held input (stopped while the driven shaft still turns) that the drive torque turns
+/// forward again starts from ω1 = 0 < ω2: its clutch slips with the driven shaft ahead, the
+/// shift's slip direction −1, and the shafts keep their speeds.
+#[test]
+fn a_released_input_slips_behind_the_driven_shaft() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Transition;
+    use super::model::{Mode, Model};
+    let s = scene("paper_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut y = m.initial_state();
+    (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (0.0, 30.0);
+    let mut out = Transition {
+        ctx: super::model::Ctx {
+            mode: Mode::Held,
+            ..m.initial_ctx()
+        },
+        y,
+        event: None,
+        stop: None,
+    };
+    DrivetrainGuard::Unhold.fire(&m, &mut out, 10.0);
+    assert_eq!(out.ctx.mode, Mode::Shift(-1.0));
+    assert_eq!(out.y, y, "the speeds stay");
+}
+
+/// The output shaft turns at the driven shaft's speed over the second stage's ratio, the
+/// scene's n2 = 3.538, in every frame (the driven shaft is geared to it in both gears).
+#[test]
+fn the_output_shaft_turns_at_the_driven_speed_over_n2() {
+    let s = scene("paper_config_b.toml");
+    let mut sink = VecSink::default();
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    assert!(sink.frames.iter().any(|f| f.driven.speed > 100.0));
+    for f in &sink.frames {
+        let want = f.driven.speed / 3.538;
+        assert!(
+            (f.output_speed - want).abs() <= 1e-12 * want.abs().max(1.0),
+            "t = {} s: {} rad/s, want {want}",
+            f.t,
+            f.output_speed
+        );
+    }
+}
+
+/// The rider's command is the PI law's value while free and the limit it saturated at
+/// otherwise: at 72 km/h with the trace at rest (t = 0), the error is −20 m/s and the law asks
+/// for about kp·e ≈ −22, far past full brake; saturated low the command is −1, saturated
+/// high +1, holding at a stop −1.
+#[test]
+fn the_riders_command_is_its_limit_while_saturated() {
+    use super::model::Model;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let c = m.cycle().expect("a cycle");
+    let mut y = m.initial_state();
+    y[super::state::OMEGA2] = 20.0 / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+    let mut ctx = m.initial_ctx();
+    ctx.rider.hold = false;
+    let command = |ctx: &super::model::Ctx| m.rider(ctx, 0.0, &y).expect("a rider");
+    let free = command(&ctx);
+    assert!((free.error + 20.0).abs() < 1e-9, "{free:?}");
+    assert!(free.unsaturated < -10.0, "{free:?}");
+    assert_eq!(free.command, free.unsaturated);
+    for (saturated, want) in [(-1, -1.0), (1, 1.0)] {
+        ctx.rider.saturated = saturated;
+        assert_eq!(command(&ctx).command, want, "saturated {saturated}");
+    }
+    ctx.rider.saturated = 0;
+    ctx.rider.set_hold(true);
+    assert_eq!(command(&ctx).command, -1.0, "held");
+}
+
+/// The frames keep the record's rate through a rest too. The paper's case A driven gently
+/// (5 N·m for 8 s: the shoes never reach the drum, no heat) and then braked with 30 N·m at the
+/// output stops before 14.5 s, at ambient: the rest to 16 s is skipped in one stretch (nothing
+/// moves or cools), and its frames still come every 1/100 s up to the end.
+#[test]
+fn frames_keep_their_rate_through_a_rest() {
+    let mut s = scene("paper_config_a.toml");
+    if let Drive::Phases(p) = &mut s.system.drive {
+        (p[0].input_torque, p[0].load_torque) = (5.0, 0.0);
+        (p[1].input_torque, p[1].load_torque) = (0.0, 30.0);
+    }
+    let mut sink = VecSink::default();
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let stop = sink
+        .frames
+        .iter()
+        .find(|f| f.t > 8.0 && f.input.speed == 0.0)
+        .expect("a stop")
+        .t;
+    assert!(stop < 14.5, "stops at {stop} s");
+    let times: Vec<f64> = sink.frames.iter().map(|f| f.t).collect();
+    assert_eq!(times.first(), Some(&0.0));
+    assert_eq!(times.last(), Some(&16.0));
+    for w in times.windows(2) {
+        assert!(
+            w[1] >= w[0] && w[1] - w[0] <= 0.01 + 1e-9,
+            "{} → {} s",
+            w[0],
+            w[1]
+        );
+    }
+    let rest = sink.frames.iter().filter(|f| f.t > stop + 0.01);
+    assert!(rest.clone().count() > 150);
+    assert!(
+        rest.into_iter()
+            .all(|f| f.input.speed == 0.0 && f.driven.speed == 0.0)
+    );
+}
+
 /// The recorded clutch phase follows the shoes: open at rest on their stops, swinging out
 /// before they touch the drum, slipping on it, locked in second gear. The paper's run passes
 /// through all four in that order, and every frame's phase agrees with its shoe's swing and
@@ -1818,4 +1936,100 @@ fn first_gear_cools_the_drum_as_its_own_speed_says() {
         );
         assert!((first.1 - shift.1).abs() < 1e-12 * shift.1.abs(), "{name}");
     }
+}
+
+/// Asks for no frames but for the solver trace, and keeps it.
+#[derive(Default)]
+struct TraceSink {
+    records: Vec<SolverRecord>,
+}
+
+impl FrameSink for TraceSink {
+    fn wants_frames(&self) -> bool {
+        false
+    }
+    fn frame(&mut self, _: &Frame) -> Result<(), SinkClosed> {
+        Ok(())
+    }
+    fn event(&mut self, _: &Event) -> Result<(), SinkClosed> {
+        Ok(())
+    }
+    fn wants_solver_trace(&self) -> bool {
+        true
+    }
+    fn solver(&mut self, record: &SolverRecord) -> Result<(), SinkClosed> {
+        self.records.push(record.clone());
+        Ok(())
+    }
+}
+
+/// The solver trace of the paper's case B: each located crossing's root-finder iterations lie
+/// inside the step that bracketed it, the last of them is the located time, and the lock-up's
+/// time is the lock-up event's. A sink that does not ask for the trace gets none, and the
+/// events are the same either way.
+#[test]
+fn the_solver_trace_locates_each_root_inside_its_step() {
+    let s = scene("paper_config_b.toml");
+    let mut traced = TraceSink::default();
+    let with = simulate(&s.system, &s.sim, &mut traced).expect("runs");
+    let roots: Vec<_> = traced
+        .records
+        .iter()
+        .filter_map(|r| match r {
+            SolverRecord::Root {
+                guard,
+                bracket,
+                iterations,
+                t,
+                ..
+            } => Some((*guard, *bracket, iterations, *t)),
+            SolverRecord::Step { .. } => None,
+        })
+        .collect();
+    assert!(roots.len() >= 4, "{} roots", roots.len());
+    for (guard, (t0, t1), iterations, t) in &roots {
+        assert!(!iterations.is_empty(), "{guard} at {t}");
+        for (ti, _) in iterations.iter() {
+            assert!(
+                t0 <= ti && ti <= t1,
+                "{guard}: iteration at {ti} outside [{t0}, {t1}]"
+            );
+        }
+        let last = iterations.last().expect("iterations").0;
+        assert!(
+            (last - t).abs() < 1e-9,
+            "{guard}: last iteration {last}, root {t}"
+        );
+    }
+    let lock_up = roots
+        .iter()
+        .find(|r| r.0 == "lock_up")
+        .expect("a lock-up root");
+    let event = with
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::LockUp)
+        .expect("a lock-up");
+    assert!((lock_up.3 - event.t).abs() < 1e-12);
+
+    // A sink that takes solver records but does not say it wants them.
+    #[derive(Default)]
+    struct Unasked(usize);
+    impl FrameSink for Unasked {
+        fn frame(&mut self, _: &Frame) -> Result<(), SinkClosed> {
+            Ok(())
+        }
+        fn event(&mut self, _: &Event) -> Result<(), SinkClosed> {
+            Ok(())
+        }
+        fn solver(&mut self, _: &SolverRecord) -> Result<(), SinkClosed> {
+            self.0 += 1;
+            Ok(())
+        }
+    }
+    let mut quiet = Unasked::default();
+    let without = simulate(&s.system, &s.sim, &mut quiet).expect("runs");
+    assert_eq!(quiet.0, 0, "solver records unasked");
+    let times = |r: &RunSummary| r.events.iter().map(|e| (e.kind, e.t)).collect::<Vec<_>>();
+    assert_eq!(times(&without), times(&with));
 }
