@@ -746,3 +746,25 @@ fn a_trace_repeats_only_when_it_ends_where_it_starts() {
     let err = graded.repeated(2).expect_err("ends on another grade");
     assert!(err.rule.contains("start grade"), "{}", err.rule);
 }
+
+/// The road's grade is linear between the points and held beyond the ends: on (0, 1 %),
+/// (2 s, 3 %), (4 s, 2 %) it is 2 % at 1 s, 3 % at the knot, 2.5 % at 3 s, 1 % before the start
+/// and 2 % after the end. A trace without grades has none.
+#[test]
+fn the_grade_is_linear_between_the_points() {
+    let closed = SpeedTrace::new("closed", &[(0.0, 0.0), (2.0, 3.0), (4.0, 0.0)]).expect("valid");
+    assert_eq!(closed.grade_on(0, 1.0), None);
+    let graded = closed
+        .with_grades(vec![0.01, 0.03, 0.02])
+        .expect("valid grades");
+    for (t, want) in [
+        (1.0, 0.02),
+        (2.0, 0.03),
+        (3.0, 0.025),
+        (-1.0, 0.01),
+        (5.0, 0.02),
+    ] {
+        let g = graded.grade_on(graded.segment(t), t).expect("graded");
+        assert!((g - want).abs() < 1e-15, "t = {t} s: {g}, want {want}");
+    }
+}
