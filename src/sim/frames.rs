@@ -46,10 +46,16 @@ impl FrameSampler {
         self.pending.push_back((step, ctx));
     }
 
-    /// Opens the dense window around an event at `t`.
+    /// Opens the dense window around an event at `t`. Events come in time order, so a window
+    /// that overlaps the last one extends it: the windows stay disjoint and few however close
+    /// the events (the same frame times as one window each, and a cascade of events costs
+    /// each step one window, not all of them).
     pub fn open_window(&mut self, t: f64) {
         let w = self.rate.event_window_s;
-        self.windows.push((t - w, t + w));
+        match self.windows.last_mut() {
+            Some(last) if last.1 >= t - w => last.1 = last.1.max(t + w),
+            _ => self.windows.push((t - w, t + w)),
+        }
     }
 
     /// Half-width of the event windows, s: steps older than this before the newest are final.
