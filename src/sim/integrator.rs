@@ -488,6 +488,12 @@ pub fn locate_root_traced(
     tol: f64,
     mut trace: Option<&mut Vec<(f64, f64)>>,
 ) -> f64 {
+    // Without a bracket the iterations run to their limit and return a time that is no
+    // root: a caller's bug, caught where it happens (in debug builds: it costs nothing here).
+    debug_assert!(
+        g0 > 0.0 && (g1 <= 0.0 || g1.is_nan()),
+        "no bracket: g(0) = {g0}, g(1) = {g1}"
+    );
     let (mut a, mut b, mut ga, mut gb) = (0.0, 1.0, g0, g1);
     let mut side = 0i8;
     for _ in 0..200 {
