@@ -716,4 +716,49 @@ mod tests {
         let root = locate_root(|s| 0.3 - s * s, 0.3, -0.7, 1e-14);
         assert!((root - 0.3f64.sqrt()).abs() < 1e-13);
     }
+
+    /// A step whose stages leave where the right-hand side is defined (NaN past t = 0.5) is
+    /// rejected and retried at a tenth of its size, counted as one rejection: from t = 0 the
+    /// step of 1 s fails and 0.1 s is taken.
+    #[test]
+    fn a_non_finite_stage_retries_at_a_tenth() {
+        let tol = Tolerances {
+            rtol: 1e-3,
+            atol: 1e-3,
+            max_step: 1.0,
+        };
+        let mut st = Dopri5::new(tol, 1.0);
+        let mut f = |t: f64, y: &State| {
+            if t > 0.5 {
+                [f64::NAN; 3]
+            } else {
+                [-y[0], 0.0, 0.0]
+            }
+        };
+        let y = [1.0, 0.0, 0.0];
+        let f0 = f(0.0, &y);
+        let s = st.step(&mut f, 0.0, &y, &f0, 1.0).expect("step");
+        assert_eq!(s.h, 0.1);
+        assert_eq!(st.c.rejected, 1);
+        assert!((s.y1[0] - (-0.1f64).exp()).abs() < 1e-6, "{}", s.y1[0]);
+    }
+
+    /// Far from the floor the try limit holds: from 1e120 s, a right-hand side that is never
+    /// finite cuts each try by 10, and the step gives up after its 100 tries at
+    /// 1e120·10⁻¹⁰⁰ = 1e20 s (the floor, 1e-14 s, is 134 cuts away).
+    #[test]
+    fn a_step_gives_up_after_its_tries() {
+        let tol = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-6,
+            max_step: 1e120,
+        };
+        let mut st = Dopri5::new(tol, 1e120);
+        let mut f = |_: f64, _: &State| [f64::NAN; 3];
+        let e = st
+            .step(&mut f, 0.0, &[1.0, 0.0, 0.0], &[0.0; 3], 1e120)
+            .expect_err("never finite");
+        assert!((e.h / 1e20 - 1.0).abs() < 1e-12, "gave up at h = {:e}", e.h);
+        assert_eq!(st.c.rejected, 100);
+    }
 }
