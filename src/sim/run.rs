@@ -161,6 +161,16 @@ fn crossing(g0: f64, g1: f64, g: impl Fn(f64) -> f64) -> Option<Crossing> {
     (g1 < g0).then_some(Crossing::AtStart)
 }
 
+/// The breakpoints before `duration` in time order, with points that differ only by rounding
+/// (a knot minus the preview landing an ulp from a trace time, or on it) kept once: the second
+/// would cost a settle of its own, and a step between them would be too small to take.
+fn merge_breakpoints(mut b: Vec<f64>, duration: f64) -> Vec<f64> {
+    b.retain(|&t| t < duration);
+    b.sort_by(f64::total_cmp);
+    b.dedup_by(|later, kept| *later - *kept <= 1e-9 * kept.abs().max(1.0));
+    b
+}
+
 /// Whether a crossing at `t` comes before the earliest found so far; at the same instant the
 /// one found first (earlier in [`PRECEDENCE`]) stays.
 fn earlier(first: Option<(f64, Guard)>, t: f64) -> bool {
@@ -457,7 +467,7 @@ impl Run<'_> {
     /// points and its acceleration's knots `preview` earlier.
     fn breakpoints(&self) -> Vec<f64> {
         let duration = self.opts.duration;
-        let mut b: Vec<f64> = match &self.model.sys.drive {
+        let b: Vec<f64> = match &self.model.sys.drive {
             Drive::Phases(p) => p.iter().skip(1).map(|ph| ph.start).collect(),
             Drive::Scooter(_) => Vec::new(),
             Drive::Cycle(c) => c
@@ -474,12 +484,7 @@ impl Run<'_> {
                 .filter(|&t| t > 0.0)
                 .collect(),
         };
-        b.retain(|&t| t < duration);
-        b.sort_by(f64::total_cmp);
-        // Points that differ only by rounding (a knot minus the preview landing an ulp from a
-        // trace time) are one breakpoint: a step between them would be too small to take.
-        b.dedup_by(|later, kept| *later - *kept <= 1e-9 * kept.abs().max(1.0));
-        b
+        merge_breakpoints(b, duration)
     }
 
     fn step_loop(&mut self, sink: &mut dyn FrameSink) -> Result<StopReason, Interrupt> {
@@ -1125,6 +1130,28 @@ mod tests {
                     .expect("within the floor, or the right way");
             }
         }
+    }
+
+    /// Breakpoints sorted, cut at the run's end, and those within 1e-9 (relative, at least
+    /// 1e-9 s) of the one before kept once: 2 and 2 + 1e-13 are one, 500 and 500 + 2e-7 are one
+    /// (4e-10 relative), 3 and 3 + 1e-8 are two.
+    #[test]
+    fn breakpoints_within_rounding_are_one() {
+        let b = vec![
+            500.0 + 2e-7,
+            3.0 + 1e-8,
+            2.0,
+            7.0,
+            2.0 + 1e-13,
+            3.0,
+            500.0,
+            2.0,
+        ];
+        assert_eq!(
+            merge_breakpoints(b, 600.0),
+            [2.0, 3.0, 3.0 + 1e-8, 7.0, 500.0]
+        );
+        assert_eq!(merge_breakpoints(vec![1.0, 600.0, 700.0], 600.0), [1.0]);
     }
 
     /// The earlier of two crossings wins; at the same instant the first found stays.
