@@ -107,9 +107,10 @@ impl FrameSampler {
             }
         };
         grid(&mut self.times, a, b, fr.rate_hz);
+        // Only the windows that end after a stay open.
         self.windows.retain(|&(_, hi)| hi > a);
         for &(lo, hi) in &self.windows {
-            if hi > a && lo < b {
+            if lo < b {
                 grid(&mut self.times, a.max(lo), b.min(hi), fr.event_rate_hz);
             }
         }
