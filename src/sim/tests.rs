@@ -1692,17 +1692,35 @@ fn the_riders_command_is_its_limit_while_saturated() {
     assert_eq!(command(&ctx).command, -1.0, "held");
 }
 
+/// The paper's case A driven gently, 5 N·m for 8 s (the shoes never reach the drum), then
+/// braked with 30 N·m at the output to a stop.
+fn gentle_then_braked() -> Scenario {
+    let mut s = scene("paper_config_a.toml");
+    if let Drive::Phases(p) = &mut s.system.drive {
+        (p[0].input_torque, p[0].load_torque) = (5.0, 0.0);
+        (p[1].input_torque, p[1].load_torque) = (0.0, 30.0);
+    }
+    s
+}
+
+/// A run whose shoes never touch the drum wears nothing and has no lining life to give (not
+/// an infinite one), and puts no heat in.
+#[test]
+fn a_run_that_never_slips_has_no_wear_life() {
+    let r = run(&gentle_then_braked());
+    let wear = r.wear.expect("thermal nodes");
+    assert_eq!((wear.volume, wear.max_depth), (0.0, 0.0));
+    assert_eq!(wear.life, None);
+    assert_eq!(r.energy.clutch_heat, 0.0);
+}
+
 /// The frames keep the record's rate through a rest too. The paper's case A driven gently
 /// (5 N·m for 8 s: the shoes never reach the drum, no heat) and then braked with 30 N·m at the
 /// output stops before 14.5 s, at ambient: the rest to 16 s is skipped in one stretch (nothing
 /// moves or cools), and its frames still come every 1/100 s up to the end.
 #[test]
 fn frames_keep_their_rate_through_a_rest() {
-    let mut s = scene("paper_config_a.toml");
-    if let Drive::Phases(p) = &mut s.system.drive {
-        (p[0].input_torque, p[0].load_torque) = (5.0, 0.0);
-        (p[1].input_torque, p[1].load_torque) = (0.0, 30.0);
-    }
+    let s = gentle_then_braked();
     let mut sink = VecSink::default();
     simulate(&s.system, &s.sim, &mut sink).expect("runs");
     let stop = sink
@@ -2032,4 +2050,82 @@ fn the_solver_trace_locates_each_root_inside_its_step() {
     assert_eq!(quiet.0, 0, "solver records unasked");
     let times = |r: &RunSummary| r.events.iter().map(|e| (e.kind, e.t)).collect::<Vec<_>>();
     assert_eq!(times(&without), times(&with));
+}
+
+/// The shoes' action in each frame follows the way the clutch's torque acts: in B they
+/// energize while the input drives the driven shaft (τ_c > 0) and de-energize when the driven
+/// shaft drives the input (τ_c < 0); A is the mirror (physics.md §2). In the paper's runs the
+/// input drives throughout, braking included (its inertia then pushes the driven shaft).
+#[test]
+fn the_shoe_action_of_each_frame_follows_the_clutch_torque() {
+    use crate::physics::ShoeAction::{Deenergizing, Energizing};
+    for (name, forward, backward) in [
+        ("paper_config_b.toml", Energizing, Deenergizing),
+        ("paper_config_a.toml", Deenergizing, Energizing),
+    ] {
+        let s = scene(name);
+        let mut sink = VecSink::default();
+        simulate(&s.system, &s.sim, &mut sink).expect("runs");
+        let mut seen = (0, 0);
+        for f in sink.frames.iter().filter(|f| f.shoe.on_drum) {
+            if f.clutch_torque > 1e-9 {
+                assert_eq!(f.shoe_action, forward, "{name} at {} s", f.t);
+                seen.0 += 1;
+            } else if f.clutch_torque < -1e-9 {
+                assert_eq!(f.shoe_action, backward, "{name} at {} s", f.t);
+                seen.1 += 1;
+            }
+        }
+        assert!(
+            seen.0 > 1000,
+            "{name}: {seen:?} frames forward and backward"
+        );
+    }
+}
+
+/// The slip time counts the time the shoes are on the drum and the clutch is not locked: from
+/// each shoe contact to its release, less the stretches in second gear (lock-up to
+/// break-away). Read off the WMTC ride's events, that is the summary's 349 s, to rounding.
+#[test]
+fn the_slip_time_is_the_time_on_the_drum_out_of_second_gear() {
+    let r = run(&scene("wmtc_part1_config_a.toml"));
+    let (mut on_drum, mut locked, mut since) = (false, false, 0.0);
+    let mut slip = 0.0;
+    for e in &r.events {
+        let slipping = on_drum && !locked;
+        match e.kind {
+            EventKind::ShoeContact => on_drum = true,
+            EventKind::ShoeRelease => on_drum = false,
+            EventKind::LockUp => locked = true,
+            EventKind::BreakAway => locked = false,
+            _ => continue,
+        }
+        if slipping {
+            slip += e.t - since;
+        }
+        since = e.t;
+    }
+    if on_drum && !locked {
+        slip += r.end_time - since;
+    }
+    let c = r.cycle.expect("a cycle");
+    assert!(slip > 300.0, "{slip} s");
+    assert!(
+        (c.slip_time - slip).abs() < 1e-6,
+        "{} s vs {slip} s",
+        c.slip_time
+    );
+}
+
+/// A sink passed on by reference asks for what the sink behind it asks for: a headless run
+/// through a forwarded `NullSink` samples no frames, and only a tracing sink gets the trace.
+#[test]
+fn a_forwarded_sink_asks_for_what_its_target_asks_for() {
+    fn asks(s: &mut dyn FrameSink) -> (bool, bool) {
+        (s.wants_frames(), s.wants_solver_trace())
+    }
+    let (mut null, mut vec, mut traced) = (NullSink, VecSink::default(), TraceSink::default());
+    assert_eq!(asks(&mut &mut null), (false, false));
+    assert_eq!(asks(&mut &mut vec), (true, false));
+    assert_eq!(asks(&mut &mut traced), (false, true));
 }
