@@ -1645,6 +1645,37 @@ fn a_released_input_slips_behind_the_driven_shaft() {
     assert_eq!(out.y, y, "the speeds stay");
 }
 
+/// An upshift from rest has no slip to read its direction from: it takes the sign of the free
+/// shafts' accelerations. With 5 N·m on the input and the load driving the output backwards
+/// (−100 N·m: a steep downhill) the driven shaft runs ahead, α2 = (100/n2)/I2 = 60 rad/s²
+/// against α1 = 5/I1 = 11 rad/s², so the clutch slips backwards; with 30 N·m against the drive
+/// (α2 = −18 rad/s²) it slips forwards. Locked in first gear the shafts would turn together,
+/// both forwards in either case, and say nothing of the slip.
+#[test]
+fn an_upshift_from_rest_slips_the_way_the_free_shafts_go() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Transition;
+    use super::model::{Mode, Model};
+    for (load, want) in [(-100.0, -1.0), (30.0, 1.0)] {
+        let mut s = scene("paper_config_a.toml");
+        if let Drive::Phases(p) = &mut s.system.drive {
+            (p[0].input_torque, p[0].load_torque) = (5.0, load);
+        }
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        let mut out = Transition {
+            ctx: super::model::Ctx {
+                mode: Mode::First,
+                ..m.initial_ctx()
+            },
+            y: m.initial_state(),
+            event: None,
+            stop: None,
+        };
+        DrivetrainGuard::Upshift.fire(&m, &mut out, 0.0);
+        assert_eq!(out.ctx.mode, Mode::Shift(want), "load {load} N·m");
+    }
+}
+
 /// The output shaft turns at the driven shaft's speed over the second stage's ratio, the
 /// scene's n2 = 3.538, in every frame (the driven shaft is geared to it in both gears).
 #[test]
