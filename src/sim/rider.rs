@@ -246,18 +246,12 @@ impl Model<'_> {
             Some(Guard::Rider(g)) => Some(g),
             _ => None,
         };
-        // The feedforward's side first: the command depends on it.
-        if fired != Some(RiderGuard::Feedforward) {
-            let probe = Ctx {
-                rider: RiderCtx {
-                    ff_drive: true,
-                    ..ctx.rider
-                },
-                ..*ctx
-            };
-            if let Some(r) = self.rider(&probe, t, y) {
-                ctx.rider.ff_drive = r.ff_force >= 0.0;
-            }
+        // The feedforward's side first: the command depends on it (the force does not depend
+        // on the side it was on).
+        if fired != Some(RiderGuard::Feedforward)
+            && let Some(r) = self.rider(ctx, t, y)
+        {
+            ctx.rider.ff_drive = r.ff_force >= 0.0;
         }
         let Some(r) = self.rider(ctx, t, y) else {
             return;
