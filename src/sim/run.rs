@@ -171,6 +171,30 @@ fn merge_breakpoints(mut b: Vec<f64>, duration: f64) -> Vec<f64> {
     b
 }
 
+/// The root of `g` in the bracket (s0, g0 > 0), (s1, g1 ≤ 0), in units of a step of `h` s,
+/// located to 1e-12 s. With `iterations`, it is left holding the root finder's samples (s, g).
+fn root_in(
+    g: impl Fn(f64) -> f64,
+    ((s0, g0), (s1, g1)): ((f64, f64), (f64, f64)),
+    h: f64,
+    mut iterations: Option<&mut Vec<(f64, f64)>>,
+) -> f64 {
+    let width = s1 - s0;
+    let u = locate_root_traced(
+        |u| g(s0 + u * width),
+        g0,
+        g1,
+        1e-12 / (h * width).max(1e-12),
+        iterations.as_deref_mut(),
+    );
+    if let Some(it) = iterations {
+        for (s, _) in it.iter_mut() {
+            *s = s0 + *s * width;
+        }
+    }
+    s0 + width * u
+}
+
 /// Whether a crossing at `t` comes before the earliest found so far; at the same instant the
 /// one found first (earlier in [`PRECEDENCE`]) stays.
 fn earlier(first: Option<(f64, Guard)>, t: f64) -> bool {
@@ -841,26 +865,18 @@ impl Run<'_> {
                 }
             };
             iterations.clear();
-            let width = s1 - s0;
-            let s = s0
-                + width
-                    * locate_root_traced(
-                        |u| g(s0 + u * width),
-                        g0,
-                        g1,
-                        1e-12 / (step.h * width).max(1e-12),
-                        trace.is_some().then_some(&mut iterations),
-                    );
+            let s = root_in(
+                g,
+                ((s0, g0), (s1, g1)),
+                step.h,
+                trace.is_some().then_some(&mut iterations),
+            );
             let t_root = step.t0 + s * step.h;
             if earlier(first, t_root) {
                 first = Some((t_root, guard));
                 if let Some(t) = trace.as_deref_mut() {
                     t.clear();
-                    t.extend(
-                        iterations
-                            .iter()
-                            .map(|&(u, g)| (step.t0 + (s0 + u * width) * step.h, g)),
-                    );
+                    t.extend(iterations.iter().map(|&(s, g)| (step.t0 + s * step.h, g)));
                 }
             }
         }
@@ -1152,6 +1168,22 @@ mod tests {
             [2.0, 3.0, 3.0 + 1e-8, 7.0, 500.0]
         );
         assert_eq!(merge_breakpoints(vec![1.0, 600.0, 700.0], 600.0), [1.0]);
+    }
+
+    /// A root is sought inside its bracket only: g(s) = (0.6 − s)(1 − s) falls through zero at
+    /// s = 0.6 inside (0.25, 0.75) and rises again to cross at s = 1 beyond it; the root is 0.6
+    /// to 1e-12 (a step of 1 s), and every sample lies within the bracket.
+    #[test]
+    fn a_root_is_sought_inside_its_bracket() {
+        let g = |s: f64| (0.6 - s) * (1.0 - s);
+        let mut it = Vec::new();
+        let s = root_in(g, ((0.25, g(0.25)), (0.75, g(0.75))), 1.0, Some(&mut it));
+        assert!((s - 0.6).abs() < 1e-12, "{s}");
+        assert!(!it.is_empty());
+        for &(si, gi) in &it {
+            assert!((0.25..=0.75).contains(&si), "sample at {si}");
+            assert_eq!(gi, g(si), "the sample's value at its s");
+        }
     }
 
     /// The earlier of two crossings wins; at the same instant the first found stays.
