@@ -838,4 +838,28 @@ mod tests {
         assert!((e.h / 1e20 - 1.0).abs() < 1e-12, "gave up at h = {:e}", e.h);
         assert_eq!(st.c.rejected, 100);
     }
+
+    /// After a rejection the next proposal does not grow (Hairer's rule), cut step or not:
+    /// from a proposal of 1 s limited to 0.9 s at 1e-8 the step is rejected and retried
+    /// smaller, and the proposal after it is no larger than the step taken (not the 1 s
+    /// proposed before the rejection).
+    #[test]
+    fn no_growth_after_a_rejection() {
+        let tol = Tolerances {
+            rtol: 1e-8,
+            atol: 1e-8,
+            max_step: 1.0,
+        };
+        let mut st = Dop853::new(tol, 1.0);
+        let y = [1.0, 0.0, 1.0];
+        let f0 = rhs(0.0, &y);
+        let s = st.step(&mut rhs, 0.0, &y, &f0, 0.9).expect("step");
+        assert!(
+            st.c.rejected >= 1 && s.h < 0.9,
+            "{} rejected, h = {}",
+            st.c.rejected,
+            s.h
+        );
+        assert!(st.c.h <= s.h, "proposal {} after a step of {}", st.c.h, s.h);
+    }
 }
