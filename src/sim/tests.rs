@@ -2036,6 +2036,17 @@ fn the_solver_trace_locates_each_root_inside_its_step() {
         })
         .collect();
     assert!(roots.len() >= 4, "{} roots", roots.len());
+    // Every shift of the paper's run slips forwards (the input ahead), and the steps say so.
+    let modes: Vec<&str> = traced
+        .records
+        .iter()
+        .filter_map(|r| match r {
+            SolverRecord::Step { mode, .. } => Some(*mode),
+            SolverRecord::Root { .. } => None,
+        })
+        .collect();
+    assert!(modes.contains(&"shift (slip +)"), "{modes:?}");
+    assert!(!modes.contains(&"shift (slip −)"), "{modes:?}");
     for (guard, (t0, t1), iterations, t) in &roots {
         assert!(!iterations.is_empty(), "{guard} at {t}");
         for (ti, _) in iterations.iter() {
@@ -2148,8 +2159,9 @@ fn the_slip_time_is_the_time_on_the_drum_out_of_second_gear() {
     );
 }
 
-/// A sink passed on by reference asks for what the sink behind it asks for: a headless run
-/// through a forwarded `NullSink` samples no frames, and only a tracing sink gets the trace.
+/// A sink passed on by reference asks for what the sink behind it asks for (a headless run
+/// through a forwarded `NullSink` samples no frames, only a tracing sink gets the trace) and
+/// passes on everything it is sent.
 #[test]
 fn a_forwarded_sink_asks_for_what_its_target_asks_for() {
     fn asks(s: &mut dyn FrameSink) -> (bool, bool) {
@@ -2159,4 +2171,105 @@ fn a_forwarded_sink_asks_for_what_its_target_asks_for() {
     assert_eq!(asks(&mut &mut null), (false, false));
     assert_eq!(asks(&mut &mut vec), (true, false));
     assert_eq!(asks(&mut &mut traced), (false, true));
+    // And it passes on what it is sent: the same frames, events and solver records.
+    let s = scene("paper_config_b.toml");
+    let mut direct = VecSink::default();
+    simulate(&s.system, &s.sim, &mut direct).expect("runs");
+    simulate(&s.system, &s.sim, &mut &mut vec).expect("runs");
+    assert_eq!(vec.frames, direct.frames);
+    assert_eq!(vec.events, direct.events);
+    simulate(&s.system, &s.sim, &mut &mut traced).expect("runs");
+    let mut direct = TraceSink::default();
+    simulate(&s.system, &s.sim, &mut direct).expect("runs");
+    assert!(!traced.records.is_empty());
+    assert_eq!(traced.records, direct.records);
+}
+
+/// The rider's integral runs at the speed error while the command is free; saturated, the
+/// back-calculation (u − u_unsat)/(k_i·T_t), T_t = 1 s, pulls it back towards the limit. At
+/// 72 km/h with the trace at rest (e = −20 m/s) and the command saturated at −1, that is
+/// −20 + (−1 − u_unsat)/k_i, less negative than −20; held at a stop it is frozen.
+#[test]
+fn the_riders_integral_winds_back_while_saturated() {
+    use super::model::Model;
+    use super::state::ERROR_INTEGRAL;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let c = m.cycle().expect("a cycle");
+    let mut y = m.initial_state();
+    y[super::state::OMEGA2] = 20.0 / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+    let mut ctx = m.initial_ctx();
+    ctx.rider.hold = false;
+    let rate = |ctx: &super::model::Ctx| m.rhs(ctx, 0.0, &y)[ERROR_INTEGRAL];
+    let u = m.rider(&ctx, 0.0, &y).expect("a rider").unsaturated;
+    assert!(u < -10.0, "{u}");
+    assert!((rate(&ctx) + 20.0).abs() < 1e-9, "free: {}", rate(&ctx));
+    ctx.rider.saturated = -1;
+    let want = -20.0 + (-1.0 - u) / c.rider.ki;
+    assert!(want > -20.0 + 1.0, "{want}");
+    assert!(
+        (rate(&ctx) - want).abs() < 1e-9,
+        "saturated: {} vs {want}",
+        rate(&ctx)
+    );
+    ctx.rider.set_hold(true);
+    assert_eq!(rate(&ctx), 0.0, "held");
+}
+
+/// The dense frames of an event window reach back before the event: the sampler holds the
+/// steps that end within a window's half-width (50 ms) of the newest, so an event found later
+/// still gets its frames before it. Two steps of 1 s, the first flushed (it ends before
+/// 1.5 s), the second held; an event at 1.98 s then gives the held step a frame every
+/// 1/2000 s in (1.93, 2], 140 of them, besides its 100 at 100 Hz.
+#[test]
+fn the_sampler_holds_steps_for_an_event_window() {
+    use super::frames::FrameSampler;
+    use super::integrator::Step;
+    use super::model::Model;
+    let s = scene("paper_config_b.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let (y, ctx) = (m.initial_state(), m.initial_ctx());
+    let mut fs = FrameSampler::new(s.sim.frames);
+    fs.push(Step::constant(0.0, 1.0, y), ctx);
+    fs.push(Step::constant(1.0, 1.0, y), ctx);
+    let mut times = Vec::new();
+    let mut take = |f: Frame| {
+        times.push(f.t);
+        Ok::<(), ()>(())
+    };
+    fs.flush_older_than(&m, 1.5, &mut take).expect("flushed");
+    fs.open_window(1.98);
+    fs.flush_older_than(&m, f64::INFINITY, &mut take)
+        .expect("flushed");
+    let first = times.iter().filter(|&&t| t <= 1.0).count();
+    let dense = times.iter().filter(|&&t| t > 1.93 + 1e-9).count();
+    let regular = times.iter().filter(|&&t| t > 1.0 && t <= 1.93).count();
+    assert_eq!((first, regular, dense), (100, 93, 140), "{times:?}");
+}
+
+/// The summary's RMS speed error is the frames' own: over the WMTC ride, e² integrated over the
+/// frames by the trapezoid rule, divided by the 600 s and square-rooted, agrees with the
+/// integrated ∫e² dt/T to 2 %.
+#[test]
+fn the_rms_speed_error_is_the_frames_own() {
+    let s = scene("wmtc_part1_config_a.toml");
+    let mut sink = VecSink::default();
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let e2: Vec<(f64, f64)> = sink
+        .frames
+        .iter()
+        .filter_map(|f| f.rider.as_ref().map(|rf| (f.t, rf.error * rf.error)))
+        .collect();
+    assert!(e2.len() > 5000, "{} frames", e2.len());
+    let integral: f64 = e2
+        .windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum();
+    let sampled = (integral / 600.0).sqrt();
+    let rms = r.cycle.expect("a cycle").speed_error_rms;
+    assert!(sampled > 0.01, "{sampled} m/s");
+    assert!(
+        (rms - sampled).abs() < 0.02 * sampled,
+        "{rms} vs {sampled} m/s"
+    );
 }
