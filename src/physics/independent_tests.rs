@@ -768,3 +768,13 @@ fn the_grade_is_linear_between_the_points() {
         assert!((g - want).abs() < 1e-15, "t = {t} s: {g}, want {want}");
     }
 }
+
+/// A trace that starts later than 0 repeats with its own length, not its end time: (5 s, 0),
+/// (7 s, 3 m/s), (9 s, 0) is 4 s long, and twice it is 5, 7, 9, 11, 13 s.
+#[test]
+fn a_late_trace_repeats_with_its_own_length() {
+    let late = SpeedTrace::new("late", &[(5.0, 0.0), (7.0, 3.0), (9.0, 0.0)]).expect("valid");
+    let two = late.repeated(2).expect("closed");
+    assert_eq!(two.times(), &[5.0, 7.0, 9.0, 11.0, 13.0]);
+    assert_eq!(two.speed(11.0), 3.0);
+}
