@@ -447,6 +447,17 @@ fn the_shoe_node_relaxes_toward_ambient_with_its_time_constant() {
     // 0.2637917367995256 W/K, dT_s/dt = −0.09992111242406274 K/s.
     let r = nodes.rates(ta, ta + 100.0, 0.0, 5.0, 5.0, false);
     assert_rel("dT_s/dt 5 m/s", r.shoe, -0.099_921_112_424_062_74, 1e-9);
+    // Each node at its own rim speed: shoes at rest on a drum turning at 10 m/s cool as still
+    // air, −0.08 × 100/264 K/s; shoes at 5 m/s in a drum at rest as at 5 m/s.
+    let r = nodes.rates(ta, ta + 100.0, 0.0, 10.0, 0.0, false);
+    assert_rel("dT_s/dt shoes still", r.shoe, -0.080 * 100.0 / 264.0, 1e-12);
+    let r = nodes.rates(ta, ta + 100.0, 0.0, 0.0, 5.0, false);
+    assert_rel(
+        "dT_s/dt shoes 5 m/s",
+        r.shoe,
+        -0.099_921_112_424_062_74,
+        1e-9,
+    );
     // Stepping the node (explicit Euler, 1 s steps) for one time constant, 3300 s, leaves
     // 100·e⁻¹ = 36.788 K of the excess (Euler: 100·(1 − 1/3300)^3300 = 36.7824 K).
     let mut ts = ta + 100.0;
