@@ -743,34 +743,6 @@ mod tests {
         );
     }
 
-    /// Approaching a singularity, y' = 1/(1000 − t), the steps shrink until they reach the
-    /// floor 1e-14·|t| (1e-11 s here), and the step gives up there, within one cut of the
-    /// floor (a cut is at most ×1/10): not after shrinking on to the try limit, and not before
-    /// the singularity's last 0.01 s.
-    #[test]
-    fn a_step_below_the_floor_is_an_error() {
-        let tol = Tolerances {
-            rtol: 1e-9,
-            atol: 1e-9,
-            max_step: 1.0,
-        };
-        let mut st = Dop853::new(tol, 1e-3);
-        let mut sing = |t: f64, _y: &[f64; 3]| [1.0 / (1000.0 - t), 0.0, 0.0];
-        let (mut t, mut y) = (999.0, [0.0; 3]);
-        let mut f0 = sing(t, &y);
-        for _ in 0..100_000 {
-            match st.step(&mut sing, t, &y, &f0, 2.0) {
-                Ok(s) => (t, y, f0) = (s.t1(), s.y1, s.f1),
-                Err(e) => {
-                    assert!(e.t > 999.99 && e.t < 1000.0, "at {}", e.t);
-                    assert!(e.h <= 1e-11 && e.h > 1e-12, "h = {:e}", e.h);
-                    return;
-                }
-            }
-        }
-        panic!("no error by t = {t}");
-    }
-
     /// A step cut short by the caller's limit (a breakpoint just ahead) says nothing against
     /// the longer step proposed before it: when the short step's error allows its largest
     /// growth (×6), the proposal comes back, not 6 × the short step.
@@ -792,51 +764,6 @@ mod tests {
         let s = st.step(&mut rhs, t, &y, &f0, 1.0).expect("step");
         assert_eq!(s.h, 1e-4);
         assert_eq!(st.c.h, 1e-4 * 6.0);
-    }
-
-    /// A step whose stages leave where the right-hand side is defined (NaN past t = 0.5) is
-    /// rejected and retried at a tenth of its size, counted as one rejection: from t = 0 the
-    /// step of 1 s fails and 0.1 s is taken.
-    #[test]
-    fn a_non_finite_stage_retries_at_a_tenth() {
-        let tol = Tolerances {
-            rtol: 1e-3,
-            atol: 1e-3,
-            max_step: 1.0,
-        };
-        let mut st = Dop853::new(tol, 1.0);
-        let mut f = |t: f64, y: &[f64; 3]| {
-            if t > 0.5 {
-                [f64::NAN; 3]
-            } else {
-                [-y[0], 0.0, 0.0]
-            }
-        };
-        let y = [1.0, 0.0, 0.0];
-        let f0 = f(0.0, &y);
-        let s = st.step(&mut f, 0.0, &y, &f0, 1.0).expect("step");
-        assert_eq!(s.h, 0.1);
-        assert_eq!(st.c.rejected, 1);
-        assert!((s.y1[0] - (-0.1f64).exp()).abs() < 1e-6, "{}", s.y1[0]);
-    }
-
-    /// Far from the floor the try limit holds: from 1e120 s, a right-hand side that is never
-    /// finite cuts each try by 10, and the step gives up after its 100 tries at
-    /// 1e120·10⁻¹⁰⁰ = 1e20 s (the floor, 1e-14 s, is 134 cuts away).
-    #[test]
-    fn a_step_gives_up_after_its_tries() {
-        let tol = Tolerances {
-            rtol: 1e-6,
-            atol: 1e-6,
-            max_step: 1e120,
-        };
-        let mut st = Dop853::new(tol, 1e120);
-        let mut f = |_: f64, _: &[f64; 3]| [f64::NAN; 3];
-        let e = st
-            .step(&mut f, 0.0, &[1.0, 0.0, 0.0], &[0.0; 3], 1e120)
-            .expect_err("never finite");
-        assert!((e.h / 1e20 - 1.0).abs() < 1e-12, "gave up at h = {:e}", e.h);
-        assert_eq!(st.c.rejected, 100);
     }
 
     /// After a rejection the next proposal does not grow (Hairer's rule), cut step or not:

@@ -583,33 +583,6 @@ mod tests {
         assert!(ratio > 3.0 && ratio < 12.0, "ratio {ratio}");
     }
 
-    /// Approaching a singularity, y' = 1/(1000 − t), the steps shrink until they reach the
-    /// floor 1e-14·|t| (1e-11 s here), which is an error, not a step: below it t + h would
-    /// round back to t (the spacing of doubles at 1000 is 1.1e-13).
-    #[test]
-    fn a_step_below_the_floor_is_an_error() {
-        let tol = Tolerances {
-            rtol: 1e-9,
-            atol: 1e-9,
-            max_step: 1.0,
-        };
-        let mut st = Dopri5::new(tol, 1e-3);
-        let mut sing = |t: f64, _y: &State| [1.0 / (1000.0 - t), 0.0, 0.0];
-        let (mut t, mut y) = (999.0, [0.0; N]);
-        let mut f0 = sing(t, &y);
-        for _ in 0..100_000 {
-            match st.step(&mut sing, t, &y, &f0, 2.0) {
-                Ok(s) => (t, y, f0) = (s.t1(), s.y1, s.f1),
-                Err(e) => {
-                    assert!(e.t > 999.99 && e.t < 1000.0, "at {}", e.t);
-                    assert!(e.h <= 1e-11 && e.h > 1e-12, "h = {:e}", e.h);
-                    return;
-                }
-            }
-        }
-        panic!("no error by t = {t}");
-    }
-
     /// The tableau's row sums: each stage reads the time its coefficients imply,
     /// c_i = Σ_j a_ij.
     #[test]
@@ -717,6 +690,41 @@ mod tests {
         assert!((root - 0.3f64.sqrt()).abs() < 1e-13);
     }
 
+    /// Both pairs, for the tests of their step control's limits.
+    fn both(tol: Tolerances, h0: f64) -> [(Method, Stepper<N>); 2] {
+        [Method::Dopri5, Method::Dop853].map(|m| (m, Stepper::new(m, tol, h0)))
+    }
+
+    /// Approaching a singularity, y' = 1/(1000 − t), the steps shrink until they reach the
+    /// floor 1e-14·|t| (1e-11 s here), which is an error, not a step: below it t + h would
+    /// round back to t (the spacing of doubles at 1000 is 1.1e-13). The step gives up there,
+    /// within one cut of the floor (a cut is at most ×1/10), not after shrinking on to the
+    /// try limit, and not before the singularity's last 0.01 s.
+    #[test]
+    fn a_step_below_the_floor_is_an_error() {
+        let tol = Tolerances {
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_step: 1.0,
+        };
+        let mut sing = |t: f64, _y: &State| [1.0 / (1000.0 - t), 0.0, 0.0];
+        'pairs: for (method, mut st) in both(tol, 1e-3) {
+            let (mut t, mut y) = (999.0, [0.0; N]);
+            let mut f0 = sing(t, &y);
+            for _ in 0..100_000 {
+                match st.step(&mut sing, t, &y, &f0, 2.0) {
+                    Ok(s) => (t, y, f0) = (s.t1(), s.y1, s.f1),
+                    Err(e) => {
+                        assert!(e.t > 999.99 && e.t < 1000.0, "{method:?} at {}", e.t);
+                        assert!(e.h <= 1e-11 && e.h > 1e-12, "{method:?}: h = {:e}", e.h);
+                        continue 'pairs;
+                    }
+                }
+            }
+            panic!("{method:?}: no error by t = {t}");
+        }
+    }
+
     /// A step whose stages leave where the right-hand side is defined (NaN past t = 0.5) is
     /// rejected and retried at a tenth of its size, counted as one rejection: from t = 0 the
     /// step of 1 s fails and 0.1 s is taken.
@@ -727,7 +735,6 @@ mod tests {
             atol: 1e-3,
             max_step: 1.0,
         };
-        let mut st = Dopri5::new(tol, 1.0);
         let mut f = |t: f64, y: &State| {
             if t > 0.5 {
                 [f64::NAN; 3]
@@ -735,12 +742,17 @@ mod tests {
                 [-y[0], 0.0, 0.0]
             }
         };
-        let y = [1.0, 0.0, 0.0];
-        let f0 = f(0.0, &y);
-        let s = st.step(&mut f, 0.0, &y, &f0, 1.0).expect("step");
-        assert_eq!(s.h, 0.1);
-        assert_eq!(st.c.rejected, 1);
-        assert!((s.y1[0] - (-0.1f64).exp()).abs() < 1e-6, "{}", s.y1[0]);
+        for (method, mut st) in both(tol, 1.0) {
+            let y = [1.0, 0.0, 0.0];
+            let f0 = f(0.0, &y);
+            let s = st.step(&mut f, 0.0, &y, &f0, 1.0).expect("step");
+            assert_eq!((s.h, st.control().rejected), (0.1, 1), "{method:?}");
+            assert!(
+                (s.y1[0] - (-0.1f64).exp()).abs() < 1e-6,
+                "{method:?}: {}",
+                s.y1[0]
+            );
+        }
     }
 
     /// Far from the floor the try limit holds: from 1e120 s, a right-hand side that is never
@@ -753,12 +765,17 @@ mod tests {
             atol: 1e-6,
             max_step: 1e120,
         };
-        let mut st = Dopri5::new(tol, 1e120);
         let mut f = |_: f64, _: &State| [f64::NAN; 3];
-        let e = st
-            .step(&mut f, 0.0, &[1.0, 0.0, 0.0], &[0.0; 3], 1e120)
-            .expect_err("never finite");
-        assert!((e.h / 1e20 - 1.0).abs() < 1e-12, "gave up at h = {:e}", e.h);
-        assert_eq!(st.c.rejected, 100);
+        for (method, mut st) in both(tol, 1e120) {
+            let e = st
+                .step(&mut f, 0.0, &[1.0, 0.0, 0.0], &[0.0; 3], 1e120)
+                .expect_err("never finite");
+            assert!(
+                (e.h / 1e20 - 1.0).abs() < 1e-12,
+                "{method:?} gave up at h = {:e}",
+                e.h
+            );
+            assert_eq!(st.control().rejected, 100, "{method:?}");
+        }
     }
 }
