@@ -2046,6 +2046,21 @@ fn the_solver_trace_locates_each_root_inside_its_step() {
         })
         .collect();
     assert!(modes.contains(&"shift (slip +)"), "{modes:?}");
+    // Each attempt says whether it passed by its own error norm, and the passes are the run's
+    // steps.
+    let mut passed = 0;
+    for r in &traced.records {
+        if let SolverRecord::Step {
+            error_norm,
+            accepted,
+            ..
+        } = r
+        {
+            assert_eq!(*accepted, *error_norm <= 1.0, "error norm {error_norm}");
+            passed += usize::from(*accepted);
+        }
+    }
+    assert_eq!(passed as u64, with.steps);
     assert!(!modes.contains(&"shift (slip −)"), "{modes:?}");
     for (guard, (t0, t1), iterations, t) in &roots {
         assert!(!iterations.is_empty(), "{guard} at {t}");
@@ -2271,5 +2286,55 @@ fn the_rms_speed_error_is_the_frames_own() {
     assert!(
         (rms - sampled).abs() < 0.02 * sampled,
         "{rms} vs {sampled} m/s"
+    );
+}
+
+/// The rider's lane state: accelerating where the trace rises faster than 0.1 m/s² and the
+/// rider is on the throttle, cruising where it rises slower (or falls) on the throttle. Read
+/// against the trace's own speeds a frame either side over the WMTC ride, inside its pieces:
+/// every accelerating frame has the trace rising faster than 0.1 m/s², every cruising frame
+/// slower, and there are plenty of each.
+#[test]
+fn the_riders_state_follows_the_traces_slope() {
+    let s = scene("wmtc_part1_config_a.toml");
+    let mut sink = VecSink::default();
+    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let rf: Vec<(f64, &RiderFrame)> = sink
+        .frames
+        .iter()
+        .filter_map(|f| f.rider.as_ref().map(|r| (f.t, r)))
+        .collect();
+    let (mut accelerating, mut cruising) = (0, 0);
+    for w in rf.windows(3) {
+        let ((tp, p), (t0, a), (t1, b)) = (w[0], w[1], w[2]);
+        if t1 - t0 < 1e-3 || t0 - tp < 1e-3 {
+            continue;
+        }
+        // Only inside a piece of the trace (a knot between the frames would mix two slopes).
+        let slope = (b.trace_speed - a.trace_speed) / (t1 - t0);
+        if (slope - (a.trace_speed - p.trace_speed) / (t0 - tp)).abs() > 1e-6 {
+            continue;
+        }
+        match a.state {
+            RiderState::Accelerating => {
+                accelerating += 1;
+                assert!(
+                    slope > 0.1 - 1e-6,
+                    "accelerating at {t0} s on a slope of {slope} m/s²"
+                );
+            }
+            RiderState::Cruising => {
+                cruising += 1;
+                assert!(
+                    slope <= 0.1 + 1e-6,
+                    "cruising at {t0} s on a slope of {slope} m/s²"
+                );
+            }
+            _ => {}
+        }
+    }
+    assert!(
+        accelerating > 500 && cruising > 500,
+        "{accelerating} and {cruising} frames"
     );
 }
