@@ -2338,3 +2338,32 @@ fn the_riders_state_follows_the_traces_slope() {
         "{accelerating} and {cruising} frames"
     );
 }
+
+/// The simulation thread's channel carries every frame and event in order, the same as a
+/// sink in memory; with the logger gone (the receiver dropped) the run stops, cancelled, at
+/// its first frame instead of simulating for nobody.
+#[test]
+fn the_channel_carries_every_frame_and_a_closed_one_cancels_the_run() {
+    let s = scene("paper_config_b.toml");
+    let mut direct = VecSink::default();
+    simulate(&s.system, &s.sim, &mut direct).expect("runs");
+    let (mut tx, rx) = crossbeam_channel::unbounded();
+    simulate(&s.system, &s.sim, &mut tx).expect("runs");
+    drop(tx);
+    let (mut frames, mut events) = (Vec::new(), Vec::new());
+    for m in rx {
+        match m {
+            SimMessage::Frame(f) => frames.push(*f),
+            SimMessage::Event(e) => events.push(e),
+            SimMessage::Solver(_) => panic!("no solver trace was asked for"),
+        }
+    }
+    assert_eq!(frames, direct.frames);
+    assert_eq!(events, direct.events);
+
+    let (mut tx, rx) = crossbeam_channel::unbounded::<SimMessage>();
+    drop(rx);
+    let r = simulate(&s.system, &s.sim, &mut tx).expect("runs");
+    assert_eq!(r.stop, StopReason::Cancelled);
+    assert_eq!(r.end_time, 0.0);
+}
