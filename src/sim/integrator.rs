@@ -778,4 +778,32 @@ mod tests {
             assert_eq!(st.control().rejected, 100, "{method:?}");
         }
     }
+
+    /// What a step costs, counted as the bench counts it: the 5(4) pair 6 evaluations (its
+    /// first stage is the last step's end), the 8(5,3) pair 12, and its dense output 3 more.
+    #[test]
+    fn a_step_counts_its_evaluations() {
+        let tol = Tolerances {
+            rtol: 1.0,
+            atol: 1.0,
+            max_step: 0.1,
+        };
+        let mut f = |_: f64, y: &State| [-y[0], 0.0, 0.0];
+        let y = [1.0, 0.0, 0.0];
+        let f0 = f(0.0, &y);
+        for (method, mut st) in both(tol, 0.1) {
+            let mut s = st.step(&mut f, 0.0, &y, &f0, 0.1).expect("step");
+            let (per_step, dense) = match method {
+                Method::Dopri5 => (6, 0),
+                Method::Dop853 => (12, 3),
+            };
+            assert_eq!(st.control().evaluations, per_step, "{method:?}");
+            st.dense(&mut f, &mut s);
+            assert_eq!(
+                st.control().evaluations,
+                per_step + dense,
+                "{method:?} dense"
+            );
+        }
+    }
 }
