@@ -2367,3 +2367,17 @@ fn the_channel_carries_every_frame_and_a_closed_one_cancels_the_run() {
     assert_eq!(r.stop, StopReason::Cancelled);
     assert_eq!(r.end_time, 0.0);
 }
+
+/// A ride cancelled before it starts (its logger gone at once) reports nothing ridden: no lap,
+/// not one of zero length, and an RMS speed error of 0, not 0/0.
+#[test]
+fn a_ride_cancelled_at_its_start_has_no_lap_and_no_error() {
+    let s = scene("wmtc_part1_config_a.toml");
+    let (mut tx, rx) = crossbeam_channel::unbounded::<SimMessage>();
+    drop(rx);
+    let r = simulate(&s.system, &s.sim, &mut tx).expect("runs");
+    assert_eq!((r.stop, r.end_time), (StopReason::Cancelled, 0.0));
+    let c = r.cycle.expect("a cycle");
+    assert!(c.laps.is_empty(), "{:?}", c.laps);
+    assert_eq!(c.speed_error_rms, 0.0);
+}
