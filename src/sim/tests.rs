@@ -2415,3 +2415,48 @@ fn every_event_has_dense_frames_on_both_sides() {
         }
     }
 }
+
+/// The rider reads the trace's acceleration `preview` ahead, so its feedforward changes form
+/// at every knot minus the preview: each of those instants in the ride is a step boundary,
+/// as each trace point is. (With the default preview of 0.5 s on a 1 Hz trace the knots, the
+/// seconds' midpoints, minus the preview are trace points themselves; 0.3 s tells them
+/// apart.)
+#[test]
+fn steps_break_at_each_knot_minus_the_preview() {
+    let s = with_sets("wmtc_part1_config_a.toml", &["load.driver_preview_s=0.3"]);
+    let Drive::Cycle(c) = &s.system.drive else {
+        panic!("a cycle")
+    };
+    let mut traced = TraceSink::default();
+    simulate(&s.system, &s.sim, &mut traced).expect("runs");
+    let mut starts: Vec<f64> = traced
+        .records
+        .iter()
+        .filter_map(|r| match r {
+            SolverRecord::Step { t, accepted, .. } if *accepted => Some(*t),
+            _ => None,
+        })
+        .collect();
+    starts.sort_by(f64::total_cmp);
+    let is_start = |t: f64| {
+        let i = starts.partition_point(|&s| s < t - 1e-9);
+        starts.get(i).is_some_and(|&s| (s - t).abs() <= 1e-9)
+    };
+    let mut checked = 0;
+    for &k in c.trace.acceleration_knots() {
+        let t = k - c.rider.preview;
+        if t > 0.0 && t < 599.0 {
+            assert!(
+                is_start(t),
+                "no step starts at the knot {k} s minus the preview"
+            );
+            checked += 1;
+        }
+    }
+    for &t in c.trace.times() {
+        if t > 0.0 && t < 599.0 {
+            assert!(is_start(t), "no step starts at the trace point {t} s");
+        }
+    }
+    assert!(checked > 500, "{checked} knots");
+}
