@@ -444,7 +444,10 @@ fn contact_rotation(p: &ClutchParams, a: f64, theta2: f64) -> Result<f64, Clutch
         checked_acos((a * a + e * e - rho1 * rho1) / (2.0 * a * e)),
         checked_asin(rho0 * theta2.sin() / e),
     ) {
-        (Some(x), Some(y)) if x - y >= 0.0 => Ok(x - y),
+        // With no lining gap the two angles are equal and their difference is rounding,
+        // either side of zero: the toe is on the drum already.
+        (Some(x), Some(y)) if (x - y).abs() <= 1e-12 => Ok(0.0),
+        (Some(x), Some(y)) if x - y > 0.0 => Ok(x - y),
         _ => Err(ClutchError::Geometry(format!(
             "the toe cannot reach the drum by swinging about its pin (pin at {:.3} mm, toe at {:.3} mm, drum lining at {:.3} mm)",
             m_to_mm(a),
@@ -998,6 +1001,8 @@ impl Clutch {
         match (&self.linkage, self.params.spring_extension) {
             (Some(geo), SpringExtension::Linkage(_)) => geo.length(phi) - geo.rest_length,
             (Some(geo), SpringExtension::AtContact(_)) => geo.length(phi) - geo.length(0.0),
+            // With no lining gap the shoes rest on the drum: at contact from the start.
+            (None, _) if self.contact_rotation == 0.0 => self.extension_at_contact,
             (None, _) => self.extension_at_contact * phi / self.contact_rotation,
         }
     }

@@ -789,3 +789,24 @@ fn a_late_trace_repeats_with_its_own_length() {
     assert_eq!(two.times(), &[5.0, 7.0, 9.0, 11.0, 13.0]);
     assert_eq!(two.speed(11.0), 3.0);
 }
+
+/// A zero lining gap (the range's lower edge) puts the toe on the drum at rest: no swing to
+/// contact, for every geometry scale. The triangle's two angles are then equal and their
+/// difference is rounding, ±1e-16 rad, taken as 0; it was refused as "the toe cannot reach
+/// the drum" at geo_scale 1.2, where the rounding fell below zero.
+#[test]
+fn a_zero_lining_gap_needs_no_swing_to_contact() {
+    for g in [0.8, 1.0, 1.2, 1.5, 2.0] {
+        let c = Clutch::new(ClutchParams {
+            lining_gap: 0.0,
+            geo_scale: g,
+            spring_extension: SpringExtension::AtContact(4.5e-3),
+            ..ClutchParams::paper()
+        })
+        .unwrap_or_else(|e| panic!("geo_scale {g}: {e}"));
+        assert_eq!(c.contact_rotation(), 0.0, "geo_scale {g}");
+        // The spring is at its contact extension from the start (4.5 mm, scaled), not 0/0.
+        assert_rel("Δs at rest", c.spring_extension(0.0), 4.5e-3 * g, 1e-12);
+        assert_eq!(c.swing_angle(0.0, true), 0.0, "geo_scale {g}");
+    }
+}
