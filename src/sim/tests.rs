@@ -1774,10 +1774,22 @@ fn frames_keep_their_rate_through_a_rest() {
     }
     let rest = sink.frames.iter().filter(|f| f.t > stop + 0.01);
     assert!(rest.clone().count() > 150);
-    assert!(
-        rest.into_iter()
-            .all(|f| f.input.speed == 0.0 && f.driven.speed == 0.0)
-    );
+    // At rest nothing moves: every frame has the shafts where they stopped.
+    let at_stop = sink
+        .frames
+        .iter()
+        .find(|f| f.t >= stop)
+        .expect("the stop's frame");
+    assert!(at_stop.input.angle > 100.0, "{} rad", at_stop.input.angle);
+    for f in rest {
+        assert_eq!((f.input.speed, f.driven.speed), (0.0, 0.0), "t = {} s", f.t);
+        assert_eq!(
+            (f.input.angle, f.driven.angle),
+            (at_stop.input.angle, at_stop.driven.angle),
+            "t = {} s",
+            f.t
+        );
+    }
 }
 
 /// The recorded clutch phase follows the shoes: open at rest on their stops, swinging out
