@@ -2472,3 +2472,24 @@ fn steps_break_at_each_knot_minus_the_preview() {
     }
     assert!(checked > 500, "{checked} knots");
 }
+
+/// A ride's lining life is a distance: the ride's distance times how many rides wear the
+/// deepest point to the limit, d·(wear limit / deepest wear). Over WMTC part 1 (about 4 km,
+/// micrometres of wear) that is thousands of kilometres.
+#[test]
+fn a_rides_lining_life_is_its_distance_times_the_rides_to_the_limit() {
+    let r = run(&scene("wmtc_part1_config_a.toml"));
+    let c = r.cycle.expect("a cycle");
+    let w = r.wear.expect("wear");
+    let limit = crate::physics::WearParams::default().wear_limit;
+    let want = c.distance * limit / w.max_depth;
+    assert!(
+        c.distance > 3000.0 && want > 1e6,
+        "{} m, life {want} m",
+        c.distance
+    );
+    match w.life {
+        Some(WearLife::Distance(d)) => assert!((d - want).abs() < 1e-9 * want, "{d} vs {want}"),
+        other => panic!("{other:?}"),
+    }
+}
