@@ -569,6 +569,8 @@ impl<const N: usize> Dop853<N> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::integrator::Method;
+    use super::super::integrator::tests::{fixed_steps, fixed_t};
     use super::*;
 
     /// y' = −y and the oscillator y'' = −y: exact solutions known.
@@ -578,23 +580,7 @@ mod tests {
 
     /// Fixed steps of size h to t = 5 (max_step h, tolerances so loose nothing is rejected).
     fn fixed(h: f64) -> [f64; 3] {
-        let tol = Tolerances {
-            rtol: 1.0,
-            atol: 1.0,
-            max_step: h,
-        };
-        let mut st = Dop853::new(tol, h);
-        let (mut t, mut y) = (0.0, [1.0, 0.0, 1.0]);
-        let mut f0 = rhs(t, &y);
-        let mut steps = 0;
-        while t < 5.0 - 1e-12 {
-            // Fixed steps: 5.0/h of them; more is a controller that rejects (a runaway).
-            steps += 1;
-            assert!(steps as f64 <= 5.0 / h + 2.0, "{steps} steps for h = {h}");
-            let s = st.step(&mut rhs, t, &y, &f0, 5.0 - t).expect("step");
-            (t, y, f0) = (s.t1(), s.y1, s.f1);
-        }
-        y
+        fixed_steps(Method::Dop853, rhs, [1.0, 0.0, 1.0], 5.0, h)
     }
 
     fn error(y: &[f64; 3]) -> f64 {
@@ -640,38 +626,15 @@ mod tests {
         assert!(er.abs() < 1e-14, "{er}");
     }
 
-    /// y0' = cos t, y1' = −2t·y1 from (0, 1): sin t and exp(−t²). The stages' nodes c_i
-    /// matter only where the right-hand side reads t; the oscillator above would pass with any.
-    fn rhs_t(t: f64, y: &[f64; 3]) -> [f64; 3] {
-        [t.cos(), -2.0 * t * y[1], 0.0]
-    }
-
-    /// Fixed steps of h from 0 to 2: the largest error against sin 2 and exp(−4).
-    fn fixed_t(h: f64) -> f64 {
-        let tol = Tolerances {
-            rtol: 1.0,
-            atol: 1.0,
-            max_step: h,
-        };
-        let mut st = Dop853::new(tol, h);
-        let (mut t, mut y) = (0.0, [0.0, 1.0, 0.0]);
-        let mut f0 = rhs_t(t, &y);
-        let mut steps = 0;
-        while t < 2.0 - 1e-12 {
-            // Fixed steps: 2.0/h of them; more is a controller that rejects (a runaway).
-            steps += 1;
-            assert!(steps as f64 <= 2.0 / h + 2.0, "{steps} steps for h = {h}");
-            let s = st.step(&mut rhs_t, t, &y, &f0, 2.0 - t).expect("step");
-            (t, y, f0) = (s.t1(), s.y1, s.f1);
-        }
-        (y[0] - 2f64.sin()).abs().max((y[1] - (-4f64).exp()).abs())
-    }
-
-    /// Eighth order where the right-hand side depends on time too.
+    /// Eighth order where the right-hand side depends on time too (y0' = cos t, y1' = −2t·y1:
+    /// the stages' nodes matter only where f reads t; the oscillator above passes with any).
     #[test]
     fn eighth_order_where_the_right_hand_side_depends_on_time() {
         // (From h = 0.5 the error is not yet asymptotic: 6.6.)
-        let (e1, e2) = (fixed_t(0.25), fixed_t(0.125));
+        let (e1, e2) = (
+            fixed_t(Method::Dop853, 0.25),
+            fixed_t(Method::Dop853, 0.125),
+        );
         let order = (e1 / e2).log2();
         assert!(order > 7.5 && order < 9.0, "order {order}: {e1:e} → {e2:e}");
     }

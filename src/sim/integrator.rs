@@ -528,12 +528,54 @@ pub fn locate_root_traced(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// y' = −y on one component, y'' = −y on two more: exact solutions known.
     const N: usize = 3;
     type State = [f64; N];
+
+    /// Fixed steps of size h from (0, y0) to `t_end` with `method` (max_step h, tolerances so
+    /// loose nothing is rejected): the state at the end.
+    pub(in crate::sim) fn fixed_steps(
+        method: Method,
+        mut rhs: impl FnMut(f64, &State) -> State,
+        y0: State,
+        t_end: f64,
+        h: f64,
+    ) -> State {
+        let tol = Tolerances {
+            rtol: 1.0,
+            atol: 1.0,
+            max_step: h,
+        };
+        let mut st = Stepper::new(method, tol, h);
+        let (mut t, mut y) = (0.0, y0);
+        let mut f0 = rhs(t, &y);
+        let mut steps = 0;
+        while t < t_end - 1e-12 {
+            // Fixed steps: t_end/h of them; more is a controller that rejects (a runaway).
+            steps += 1;
+            assert!(steps as f64 <= t_end / h + 2.0, "{steps} steps for h = {h}");
+            let s = st.step(&mut rhs, t, &y, &f0, t_end - t).expect("step");
+            (t, y, f0) = (s.t1(), s.y1, s.f1);
+        }
+        y
+    }
+
+    /// A right-hand side that depends on t: y0' = cos t (y0 = sin t), y1' = −2t·y1
+    /// (y1 = exp(−t²)). The nodes c_i, where each stage reads the time, matter only here: the
+    /// problems above are autonomous and pass with any c_i.
+    fn rhs_t(t: f64, y: &State) -> State {
+        [t.cos(), -2.0 * t * y[1], 0.0]
+    }
+
+    /// Fixed steps of h with `method` from t = 0 to 2 on [`rhs_t`]: the largest error against
+    /// sin 2 and exp(−4).
+    pub(in crate::sim) fn fixed_t(method: Method, h: f64) -> f64 {
+        let y = fixed_steps(method, rhs_t, [0.0, 1.0, 0.0], 2.0, h);
+        (y[0] - 2f64.sin()).abs().max((y[1] - (-4f64).exp()).abs())
+    }
 
     fn rhs(_t: f64, y: &State) -> State {
         let mut d = [0.0; N];
@@ -604,41 +646,12 @@ mod tests {
         }
     }
 
-    /// A right-hand side that depends on t: y0' = cos t (y0 = sin t), y1' = −2t·y1
-    /// (y1 = exp(−t²)). The nodes c_i, where each stage reads the time, matter only here: the
-    /// problems above are autonomous and pass with any c_i.
-    fn rhs_t(t: f64, y: &State) -> State {
-        [t.cos(), -2.0 * t * y[1], 0.0]
-    }
-
-    /// Fixed steps of size h from t = 0 to 2 (tolerances so loose nothing is rejected): the
-    /// largest error against sin 2 and exp(−4).
-    fn fixed_t(h: f64) -> f64 {
-        let tol = Tolerances {
-            rtol: 1.0,
-            atol: 1.0,
-            max_step: h,
-        };
-        let mut st = Dopri5::new(tol, h);
-        let (mut t, mut y) = (0.0, [0.0, 1.0, 0.0]);
-        let mut f0 = rhs_t(t, &y);
-        let mut steps = 0;
-        while t < 2.0 - 1e-12 {
-            // Fixed steps: 2.0/h of them; more is a controller that rejects (a runaway).
-            steps += 1;
-            assert!(steps as f64 <= 2.0 / h + 2.0, "{steps} steps for h = {h}");
-            let s = st.step(&mut rhs_t, t, &y, &f0, 2.0 - t).expect("step");
-            (t, y, f0) = (s.t1(), s.y1, s.f1);
-        }
-        (y[0] - 2f64.sin()).abs().max((y[1] - (-4f64).exp()).abs())
-    }
-
     /// Halving the step divides the error by about 2⁵ = 32 on a time-dependent problem too.
     #[test]
     fn fifth_order_where_the_right_hand_side_depends_on_time() {
         // Observed: 1.0e-7 at h = 0.1, 2.4e-9 at 0.05 (order 5.4). A wrong node c2 = 5 (for
         // 1/5) gives 1.7e-5 and 8.3e-7: order 4.4.
-        let (e1, e2) = (fixed_t(0.1), fixed_t(0.05));
+        let (e1, e2) = (fixed_t(Method::Dopri5, 0.1), fixed_t(Method::Dopri5, 0.05));
         let order = (e1 / e2).log2();
         assert!(e1 < 2e-7, "{e1:e} at h = 0.1");
         assert!(order > 5.0 && order < 6.0, "order {order}: {e1:e} → {e2:e}");
