@@ -20,6 +20,13 @@ fn run(s: &Scenario) -> RunSummary {
     simulate(&s.system, &s.sim, &mut NullSink).expect("simulation runs")
 }
 
+/// A scene run with every frame and event kept in memory.
+fn recorded(s: &Scenario) -> (RunSummary, VecSink) {
+    let mut sink = VecSink::default();
+    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    (r, sink)
+}
+
 fn kinds(r: &RunSummary) -> Vec<&'static str> {
     r.events.iter().map(|e| e.kind.name()).collect()
 }
@@ -207,8 +214,7 @@ fn first_gear_with_an_open_clutch_matches_the_closed_form() {
 #[test]
 fn clutch_torque_is_continuous_at_contact_and_slip_closes_at_lock_up() {
     let s = scene("paper_config_a.toml");
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let contact = sink
         .frames
         .iter()
@@ -263,8 +269,7 @@ fn clutch_torque_is_continuous_at_contact_and_slip_closes_at_lock_up() {
 #[test]
 fn dense_frames_around_events() {
     let s = scene("paper_config_a.toml");
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let lock_t = sink.events[2].t;
     let near = sink
         .frames
@@ -298,8 +303,7 @@ fn hysteresis_releases_the_shoes_below_the_contact_speed() {
     let mut p = s.system.clutch.params().clone();
     p.corrections.disengagement_hysteresis = true;
     s.system.clutch = Clutch::new(p).expect("valid");
-    let mut sink = VecSink::default();
-    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (r, sink) = recorded(&s);
     // Between the release and contact speeds the shoes rest on the drum without pressure.
     let (we, wr) = (
         s.system.clutch.contact_speed(),
@@ -369,8 +373,7 @@ fn a_braked_input_stops_and_is_held_while_the_driven_shaft_coasts() {
         p[1].input_torque = -150.0;
         p[1].load_torque = 0.0;
     }
-    let mut sink = VecSink::default();
-    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (r, sink) = recorded(&s);
     let held: Vec<&Frame> = sink
         .frames
         .iter()
@@ -404,8 +407,7 @@ fn the_motor_table_segments_are_crossed_as_events_and_its_top_ends_the_run() {
         spacing: crate::units::rpm_to_rad_s(1000.0),
         torque: vec![35.0, 30.0, 20.0],
     };
-    let mut sink = VecSink::default();
-    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (r, sink) = recorded(&s);
     let last = r.events.last().expect("events");
     assert_eq!(last.kind, EventKind::OperatingLimit);
     assert!(
@@ -450,8 +452,7 @@ fn a_held_input_is_released_when_the_drive_torque_returns() {
             load_torque: 0.0,
         });
     }
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let held = sink
         .frames
         .iter()
@@ -571,8 +572,7 @@ fn a_trace_too_steep_to_follow_is_reported_as_missed() {
 #[test]
 fn at_a_stop_the_vehicle_is_held_without_creep_or_chattering() {
     let (s, _dir) = cycle_scene(GENTLE, "");
-    let mut sink = VecSink::default();
-    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (r, sink) = recorded(&s);
     // Stopped from the start until the rider lets go of the brake (a preview before the trace
     // rises at 5 s) and again from the stop on: speeds exactly zero, the brake held, and no
     // event between the stop and the end of the run.
@@ -1111,8 +1111,7 @@ fn a_grade_the_brake_cannot_hold_rolls_the_vehicle_back() {
         ],
     )
     .expect("valid");
-    let mut sink = VecSink::default();
-    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (r, sink) = recorded(&s);
     let backs = r.count(EventKind::RollBack);
     assert!(backs >= 8, "{:?}", kinds(&r));
     let c = r.cycle.as_ref().expect("cycle");
@@ -1681,8 +1680,7 @@ fn an_upshift_from_rest_slips_the_way_the_free_shafts_go() {
 #[test]
 fn the_output_shaft_turns_at_the_driven_speed_over_n2() {
     let s = scene("paper_config_b.toml");
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     assert!(sink.frames.iter().any(|f| f.driven.speed > 100.0));
     for f in &sink.frames {
         let want = f.driven.speed / 3.538;
@@ -1752,8 +1750,7 @@ fn a_run_that_never_slips_has_no_wear_life() {
 #[test]
 fn frames_keep_their_rate_through_a_rest() {
     let s = gentle_then_braked();
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let stop = sink
         .frames
         .iter()
@@ -1799,8 +1796,7 @@ fn frames_keep_their_rate_through_a_rest() {
 #[test]
 fn the_clutch_phase_of_each_frame_follows_its_shoes() {
     let s = scene("paper_config_b.toml");
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let mut order = Vec::new();
     for f in &sink.frames {
         let want = match (f.shoe.on_drum, f.gear) {
@@ -2133,8 +2129,7 @@ fn the_shoe_action_of_each_frame_follows_the_clutch_torque() {
         ("paper_config_a.toml", Deenergizing, Energizing),
     ] {
         let s = scene(name);
-        let mut sink = VecSink::default();
-        simulate(&s.system, &s.sim, &mut sink).expect("runs");
+        let (_, sink) = recorded(&s);
         let mut seen = (0, 0);
         for f in sink.frames.iter().filter(|f| f.shoe.on_drum) {
             if f.clutch_torque > 1e-9 {
@@ -2200,8 +2195,7 @@ fn a_forwarded_sink_asks_for_what_its_target_asks_for() {
     assert_eq!(asks(&mut &mut traced), (false, true));
     // And it passes on what it is sent: the same frames, events and solver records.
     let s = scene("paper_config_b.toml");
-    let mut direct = VecSink::default();
-    simulate(&s.system, &s.sim, &mut direct).expect("runs");
+    let (_, direct) = recorded(&s);
     simulate(&s.system, &s.sim, &mut &mut vec).expect("runs");
     assert_eq!(vec.frames, direct.frames);
     assert_eq!(vec.events, direct.events);
@@ -2280,8 +2274,7 @@ fn the_sampler_holds_steps_for_an_event_window() {
 #[test]
 fn the_rms_speed_error_is_the_frames_own() {
     let s = scene("wmtc_part1_config_a.toml");
-    let mut sink = VecSink::default();
-    let r = simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (r, sink) = recorded(&s);
     let e2: Vec<(f64, f64)> = sink
         .frames
         .iter()
@@ -2309,8 +2302,7 @@ fn the_rms_speed_error_is_the_frames_own() {
 #[test]
 fn the_riders_state_follows_the_traces_slope() {
     let s = scene("wmtc_part1_config_a.toml");
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let rf: Vec<(f64, &RiderFrame)> = sink
         .frames
         .iter()
@@ -2357,8 +2349,7 @@ fn the_riders_state_follows_the_traces_slope() {
 #[test]
 fn the_channel_carries_every_frame_and_a_closed_one_cancels_the_run() {
     let s = scene("paper_config_b.toml");
-    let mut direct = VecSink::default();
-    simulate(&s.system, &s.sim, &mut direct).expect("runs");
+    let (_, direct) = recorded(&s);
     let (mut tx, rx) = crossbeam_channel::unbounded();
     simulate(&s.system, &s.sim, &mut tx).expect("runs");
     drop(tx);
@@ -2405,8 +2396,7 @@ fn every_event_has_dense_frames_on_both_sides() {
         0.9 * s.sim.frames.event_window_s,
         1.0 / s.sim.frames.event_rate_hz,
     );
-    let mut sink = VecSink::default();
-    simulate(&s.system, &s.sim, &mut sink).expect("runs");
+    let (_, sink) = recorded(&s);
     let times: Vec<f64> = sink.frames.iter().map(|f| f.t).collect();
     assert!(sink.events.len() > 50);
     for e in &sink.events {
