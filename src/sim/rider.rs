@@ -246,16 +246,18 @@ impl Model<'_> {
             Some(Guard::Rider(g)) => Some(g),
             _ => None,
         };
-        // The feedforward's side first: the command depends on it (the force does not depend
-        // on the side it was on).
-        if fired != Some(RiderGuard::Feedforward)
-            && let Some(r) = self.rider(ctx, t, y)
-        {
-            ctx.rider.ff_drive = r.ff_force >= 0.0;
-        }
-        let Some(r) = self.rider(ctx, t, y) else {
+        let Some(mut r) = self.rider(ctx, t, y) else {
             return;
         };
+        // The feedforward's side first: the command depends on it (the force does not depend
+        // on the side it was on), so the command is read again only where the side changes.
+        let drive = r.ff_force >= 0.0;
+        if fired != Some(RiderGuard::Feedforward) && drive != ctx.rider.ff_drive {
+            ctx.rider.ff_drive = drive;
+            if let Some(again) = self.rider(ctx, t, y) {
+                r = again;
+            }
+        }
         let u = r.unsaturated;
         if !matches!(
             fired,
