@@ -2,11 +2,12 @@
 //! swing, drum rotation, force arrows, contact pressure and temperature colours.
 
 use rerun::{
-    Angle, Arrows3D, Color, LineStrips3D, Mesh3D, Points3D, RotationAxisAngle, Transform3D,
+    Angle, Arrows3D, Color, LineStrips3D, Mesh3D, Points3D, RotationAxisAngle, TimeColumn,
+    Transform3D,
 };
 
 use super::geometry::{self, ClutchDrawing, P2};
-use super::logger::Logger;
+use super::logger::{Logger, RecordingPlan};
 use super::palette::{self, heat_color, pressure_color};
 use super::paths as p;
 use crate::physics::{Configuration, k_to_c};
@@ -87,6 +88,29 @@ impl Logger {
                 .with_radii([3.0 * d.unit() as f32])
                 .with_colors([Color::from_rgb(30, 30, 35)]),
         )?;
+        // The styles of what moves: its rows carry only what changes (`ClutchRows`).
+        rec.log_static(
+            self.at(p::SPRINGS),
+            &LineStrips3D::update_fields()
+                .with_radii([0.5])
+                .with_colors([Color::from_rgb(40, 110, 200)]),
+        )?;
+        for (path, color) in [
+            (p::FORCE_CENTRIFUGAL, Color::from_rgb(31, 119, 180)),
+            (p::FORCE_NORMAL, Color::from_rgb(120, 120, 120)),
+            (p::FORCE_FRICTION, Color::from(palette::CLUTCH)),
+        ] {
+            rec.log_static(
+                self.at(path),
+                &Arrows3D::update_fields()
+                    .with_radii([0.8])
+                    .with_colors([color]),
+            )?;
+        }
+        rec.log_static(
+            self.at(p::CONTACT),
+            &LineStrips3D::update_fields().with_radii([1.4]),
+        )?;
         // Shoes: body and lining meshes in each shoe's own frame (origin at its pin).
         let (inner, outer) = geometry::outline_to_band(&d.body_outline());
         let (body_pos, body_tri) = geometry::extrude_band(&inner, &outer, w);
@@ -158,182 +182,256 @@ impl Logger {
         Ok(())
     }
 
-    pub(super) fn log_clutch(&self, f: &Frame) -> anyhow::Result<()> {
+    /// Buffers the frame's row of the 3D clutch. A frame that shows an event's state carries
+    /// the `event` timeline too, so it goes to rows of its own.
+    pub(super) fn push_clutch(&mut self, f: &Frame) {
         let phi = f.shoe.swing_angle * self.plan.swing_exaggeration;
-        self.log_pose(f, phi)?;
-        self.log_forces(f, phi)
+        let rows = match f.event {
+            Some(e) => {
+                self.event_rows.events.push(e as i64);
+                &mut self.event_rows
+            }
+            None => &mut self.clutch_rows,
+        };
+        rows.times.push(f.t);
+        rows.steps.push(f.index as i64);
+        rows.push_pose(&self.plan.drawing, f, phi);
+        rows.push_forces(&self.plan, f, phi);
     }
 
-    /// Where the parts are: the carrier (in the ground frame), the drum, the shoes about their
-    /// pins, the springs between them.
-    fn log_pose(&self, f: &Frame, phi: f64) -> anyhow::Result<()> {
-        let rec = &self.rec;
-        let d = &self.plan.drawing;
-        let z_top = d.width / 2.0;
-        // The drum turns at the slip angle relative to the carrier; in the ground frame the whole
-        // carrier assembly turns as well.
-        if !self.plan.carrier_frame {
-            rec.log(
-                self.at(p::CLUTCH),
-                &Transform3D::from_rotation(RotationAxisAngle::new(
-                    [0.0, 0.0, 1.0],
-                    Angle::from_radians(f.carrier_angle.rem_euclid(std::f64::consts::TAU) as f32),
-                )),
-            )?;
+    /// Sends the buffered rows of the 3D clutch as columns.
+    pub(super) fn flush_clutch(&mut self) -> anyhow::Result<()> {
+        for rows in [
+            std::mem::take(&mut self.clutch_rows),
+            std::mem::take(&mut self.event_rows),
+        ] {
+            self.send_clutch(rows)?;
         }
-        rec.log(
-            self.at(p::DRUM),
-            &Transform3D::from_rotation(RotationAxisAngle::new(
-                [0.0, 0.0, 1.0],
-                Angle::from_radians(
-                    (f.drum_angle - f.carrier_angle).rem_euclid(std::f64::consts::TAU) as f32,
-                ),
-            )),
-        )?;
-        for i in 0..d.shoes {
-            rec.log(
-                format!("{}{}", self.at(p::SHOE_PREFIX), i).as_str(),
-                &Transform3D::from_translation_rotation(
-                    v3(d.pin(i), 0.0),
-                    RotationAxisAngle::new(
-                        [0.0, 0.0, 1.0],
-                        Angle::from_radians((d.pin_angle(i) - phi) as f32),
-                    ),
-                ),
-            )?;
-        }
-        let springs: Vec<Vec<[f32; 3]>> = (0..d.shoes)
-            .map(|i| {
-                let (s1, s2) = d.spring_anchors(i, phi);
-                ClutchDrawing::spring_coil(s1, s2, 7, 2.2 * d.unit())
-                    .into_iter()
-                    .map(|q| v3(q, z_top * 0.5))
-                    .collect()
-            })
-            .collect();
-        rec.log(
-            self.at(p::SPRINGS),
-            &LineStrips3D::new(springs)
-                .with_radii([0.5])
-                .with_colors([Color::from_rgb(40, 110, 200)]),
-        )?;
         Ok(())
     }
 
-    /// The forces on the shoes and the drum pressure along the contact arcs.
-    fn log_forces(&self, f: &Frame, phi: f64) -> anyhow::Result<()> {
+    /// Sends rows of the 3D clutch as columns, on the `event` timeline too when they have it.
+    fn send_clutch(&self, rows: ClutchRows) -> anyhow::Result<()> {
+        if rows.times.is_empty() {
+            return Ok(());
+        }
         let rec = &self.rec;
+        let mut times = vec![
+            TimeColumn::new_duration_secs(p::TIMELINE_TIME, rows.times.iter().copied()),
+            TimeColumn::new_sequence(p::TIMELINE_STEP, rows.steps.iter().copied()),
+        ];
+        if !rows.events.is_empty() {
+            debug_assert_eq!(rows.events.len(), rows.times.len());
+            times.push(TimeColumn::new_sequence(p::TIMELINE_EVENT, rows.events));
+        }
+        let axis = |a: &f32| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(*a));
+        if !self.plan.carrier_frame {
+            rec.send_columns(
+                self.at(p::CLUTCH),
+                times.clone(),
+                Transform3D::update_fields()
+                    .with_many_rotation_axis_angle(rows.carrier.iter().map(axis))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        rec.send_columns(
+            self.at(p::DRUM),
+            times.clone(),
+            Transform3D::update_fields()
+                .with_many_rotation_axis_angle(rows.drum.iter().map(axis))
+                .columns_of_unit_batches()?,
+        )?;
         let d = &self.plan.drawing;
+        for (i, shoe) in rows.shoes.iter().enumerate() {
+            let pin = v3(d.pin(i), 0.0);
+            rec.send_columns(
+                format!("{}{}", self.at(p::SHOE_PREFIX), i).as_str(),
+                times.clone(),
+                Transform3D::update_fields()
+                    .with_many_translation(shoe.iter().map(|_| pin))
+                    .with_many_rotation_axis_angle(shoe.iter().map(axis))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        let n = rows.times.len();
+        rec.send_columns(
+            self.at(p::SPRINGS),
+            times.clone(),
+            LineStrips3D::update_fields()
+                .with_strips(rows.springs)
+                .columns(std::iter::repeat_n(d.shoes, n))?,
+        )?;
+        let [centrifugal, normal, friction] = rows.arrows;
+        for (path, a) in [
+            (p::FORCE_CENTRIFUGAL, centrifugal),
+            (p::FORCE_NORMAL, normal),
+            (p::FORCE_FRICTION, friction),
+        ] {
+            rec.send_columns(
+                self.at(path),
+                times.clone(),
+                Arrows3D::update_fields()
+                    .with_vectors(a.vectors)
+                    .with_origins(a.origins)
+                    .with_labels(a.labels)
+                    .columns(a.lengths)?,
+            )?;
+        }
+        let c = rows.contact;
+        rec.send_columns(
+            self.at(p::CONTACT),
+            times,
+            LineStrips3D::update_fields()
+                .with_strips(c.strips)
+                .with_colors(c.colors)
+                .with_labels(c.labels)
+                .columns(c.lengths)?,
+        )?;
+        Ok(())
+    }
+}
+
+/// The 3D clutch's rows not yet sent: per frame the carrier's and the drum's rotation, each
+/// shoe's swing, the springs, the force arrows and the contact arcs. Sent as columns like the
+/// plots, one call per entity and flush: logged row by row they took nine tenths of a WMTC
+/// recording's time. Their radii and colours never change and are logged once, static.
+#[derive(Debug, Default)]
+pub(super) struct ClutchRows {
+    times: Vec<f64>,
+    steps: Vec<i64>,
+    /// The event each row shows: empty, or one per row.
+    events: Vec<i64>,
+    carrier: Vec<f32>,
+    drum: Vec<f32>,
+    /// Per shoe, its rotation about its pin in each row, rad.
+    shoes: Vec<Vec<f32>>,
+    /// One strip per shoe and row.
+    springs: Vec<Vec<[f32; 3]>>,
+    /// Centrifugal, drum normal and drum friction forces.
+    arrows: [ArrowRows; 3],
+    contact: ArcRows,
+}
+
+/// Rows of one batch of force arrows: every row's arrows, and how many each row has.
+impl ClutchRows {
+    /// Where the parts are: the carrier (in the ground frame), the drum, the shoes about their
+    /// pins, the springs between them.
+    fn push_pose(&mut self, d: &ClutchDrawing, f: &Frame, phi: f64) {
+        let rows = self;
+        let z_top = d.width / 2.0;
+        let turn = |a: f64| a.rem_euclid(std::f64::consts::TAU) as f32;
+        // The drum turns at the slip angle relative to the carrier; in the ground frame the whole
+        // carrier assembly turns as well.
+        rows.carrier.push(turn(f.carrier_angle));
+        rows.drum.push(turn(f.drum_angle - f.carrier_angle));
+        rows.shoes.resize_with(d.shoes, Vec::new);
+        for (i, shoe) in rows.shoes.iter_mut().enumerate() {
+            shoe.push((d.pin_angle(i) - phi) as f32);
+        }
+        rows.springs.extend((0..d.shoes).map(|i| {
+            let (s1, s2) = d.spring_anchors(i, phi);
+            ClutchDrawing::spring_coil(s1, s2, 7, 2.2 * d.unit())
+                .into_iter()
+                .map(|q| v3(q, z_top * 0.5))
+                .collect::<Vec<_>>()
+        }));
+    }
+
+    /// The forces on the shoes and the drum pressure along the contact arcs.
+    fn push_forces(&mut self, plan: &RecordingPlan, f: &Frame, phi: f64) {
+        let d = &plan.drawing;
+        let [centrifugal, normal, friction] = &mut self.arrows;
         let z_top = d.width / 2.0;
         // Forces: arrow lengths saturate at 40 mm, the label carries the value.
-        let arrow_len = |force: f64| 40.0 * force / (force + self.plan.force_reference.max(1e-9));
-        let mut origins = Vec::new();
-        let mut vectors = Vec::new();
+        let reference = plan.force_reference.max(1e-9);
+        let arrow_len = |force: f64| 40.0 * force / (force + reference);
         for i in 0..d.shoes {
             let cm = d.centre_of_mass(i, phi);
             let rn = cm[0].hypot(cm[1]).max(1e-9);
             let l = arrow_len(f.shoe.centrifugal_force);
-            origins.push(v3(cm, z_top + 2.0));
-            vectors.push([(cm[0] / rn * l) as f32, (cm[1] / rn * l) as f32, 0.0]);
+            centrifugal.origins.push(v3(cm, z_top + 2.0));
+            centrifugal
+                .vectors
+                .push([(cm[0] / rn * l) as f32, (cm[1] / rn * l) as f32, 0.0]);
         }
-        self.log_arrows(
-            &self.at(p::FORCE_CENTRIFUGAL),
-            origins,
-            vectors,
-            Color::from_rgb(31, 119, 180),
-            (0, format!("centrifugal {:.0} N", f.shoe.centrifugal_force)),
-        )?;
+        centrifugal.end_row(0, format!("centrifugal {:.0} N", f.shoe.centrifugal_force));
         // Friction on a shoe follows the torque on the carrier: −τ_c (A) or +τ_c (B).
-        let carrier_torque = match self.plan.config {
+        let carrier_torque = match plan.config {
             Configuration::A => -f.clutch_torque,
             Configuration::B => f.clutch_torque,
         };
-        let (mut n_o, mut n_v, mut f_o, mut f_v, mut arcs, mut arc_colors) = (
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-        );
+        let contact = &mut self.contact;
+        let arcs_before = contact.strips.len();
         if f.shoe.on_drum {
             for i in 0..d.shoes {
-                let (mid, normal) = d.lining_mid(i, phi);
+                let (mid, n) = d.lining_mid(i, phi);
                 let ln = arrow_len(f.shoe.normal_force);
-                n_o.push(v3(
-                    [mid[0] + normal[0] * ln, mid[1] + normal[1] * ln],
-                    z_top + 2.0,
-                ));
-                n_v.push([(-normal[0] * ln) as f32, (-normal[1] * ln) as f32, 0.0]);
+                normal
+                    .origins
+                    .push(v3([mid[0] + n[0] * ln, mid[1] + n[1] * ln], z_top + 2.0));
+                normal
+                    .vectors
+                    .push([(-n[0] * ln) as f32, (-n[1] * ln) as f32, 0.0]);
                 let lf = arrow_len(f.shoe.friction_force) * carrier_torque.signum();
-                let tangent = [-normal[1], normal[0]];
-                f_o.push(v3(mid, z_top + 2.0));
-                f_v.push([(tangent[0] * lf) as f32, (tangent[1] * lf) as f32, 0.0]);
+                let tangent = [-n[1], n[0]];
+                friction.origins.push(v3(mid, z_top + 2.0));
+                friction
+                    .vectors
+                    .push([(tangent[0] * lf) as f32, (tangent[1] * lf) as f32, 0.0]);
                 let arc = d.contact_arc(i, phi, 16);
                 for w in arc.windows(2) {
-                    arcs.push(vec![v3(w[0].0, z_top + 0.5), v3(w[1].0, z_top + 0.5)]);
+                    contact
+                        .strips
+                        .push(vec![v3(w[0].0, z_top + 0.5), v3(w[1].0, z_top + 0.5)]);
                     let p_local = f.shoe.peak_pressure * 0.5 * (w[0].1 + w[1].1);
-                    arc_colors.push(pressure_color(
-                        p_local / self.plan.pressure_reference.max(1.0),
-                    ));
+                    contact
+                        .colors
+                        .push(pressure_color(p_local / plan.pressure_reference.max(1.0)));
                 }
             }
         }
-        self.log_arrows(
-            &self.at(p::FORCE_NORMAL),
-            n_o,
-            n_v,
-            Color::from_rgb(120, 120, 120),
-            (1, format!("normal {:.0} N", f.shoe.normal_force)),
-        )?;
-        self.log_arrows(
-            &self.at(p::FORCE_FRICTION),
-            f_o,
-            f_v,
-            palette::CLUTCH,
-            (2, format!("friction {:.0} N", f.shoe.friction_force)),
-        )?;
-        let n_arcs = arcs.len();
-        rec.log(
-            self.at(p::CONTACT),
-            &LineStrips3D::new(arcs)
-                .with_radii([1.4])
-                .with_colors(arc_colors)
-                .with_labels(if f.shoe.on_drum {
-                    // On the middle of shoe 0's arc (its 16 points make 15 segments).
-                    label_on(
-                        n_arcs,
-                        7,
-                        format!("p_a = {:.2} MPa", pa_to_mpa(f.shoe.peak_pressure)),
-                    )
-                } else {
-                    Vec::new()
-                }),
-        )?;
-        Ok(())
+        normal.end_row(1, format!("normal {:.0} N", f.shoe.normal_force));
+        friction.end_row(2, format!("friction {:.0} N", f.shoe.friction_force));
+        let n_arcs = contact.strips.len() - arcs_before;
+        // On the middle of shoe 0's arc (its 17 points make 16 segments).
+        contact.labels.extend(if f.shoe.on_drum {
+            label_on(
+                n_arcs,
+                7,
+                format!("p_a = {:.2} MPa", pa_to_mpa(f.shoe.peak_pressure)),
+            )
+        } else {
+            Vec::new()
+        });
+        contact.lengths.push(n_arcs);
     }
+}
 
-    /// One batch of force arrows (one per shoe), labelled on shoe `k` only: each force on its
-    /// own shoe, so the three labels never fall on each other.
-    fn log_arrows(
-        &self,
-        path: &str,
-        origins: Vec<[f32; 3]>,
-        vectors: Vec<[f32; 3]>,
-        color: impl Into<Color>,
-        (k, label): (usize, String),
-    ) -> anyhow::Result<()> {
-        let n = vectors.len();
-        self.rec.log(
-            path,
-            &Arrows3D::from_vectors(vectors)
-                .with_origins(origins)
-                .with_radii([0.8])
-                .with_colors([color.into()])
-                .with_labels(label_on(n, k, label)),
-        )?;
-        Ok(())
+#[derive(Debug, Default)]
+struct ArrowRows {
+    origins: Vec<[f32; 3]>,
+    vectors: Vec<[f32; 3]>,
+    labels: Vec<String>,
+    lengths: Vec<usize>,
+}
+
+impl ArrowRows {
+    /// Closes a row whose arrows were pushed, labelled on shoe `k` only: each force on its own
+    /// shoe, so the three labels never fall on each other.
+    fn end_row(&mut self, k: usize, label: String) {
+        let n = self.vectors.len() - self.lengths.iter().sum::<usize>();
+        self.labels.extend(label_on(n, k, label));
+        self.lengths.push(n);
     }
+}
+
+/// Rows of the contact arcs: segments coloured by the local pressure, labelled once.
+#[derive(Debug, Default)]
+struct ArcRows {
+    strips: Vec<Vec<[f32; 3]>>,
+    colors: Vec<Color>,
+    labels: Vec<String>,
+    lengths: Vec<usize>,
 }
 
 /// A label on instance `k` of `n` only (the last when there are fewer), so a batch of arrows

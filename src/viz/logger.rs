@@ -84,7 +84,19 @@ pub struct Logger {
     pub(super) solver_steps: i64,
     /// The event kinds already marked on the lead plot (their styles logged).
     marked: Vec<EventKind>,
+    /// The 3D clutch's rows not yet sent: plain frames, and the frames that show an event.
+    pub(super) clutch_rows: super::clutch3d::ClutchRows,
+    pub(super) event_rows: super::clutch3d::ClutchRows,
+    /// When the oldest row not yet sent (plots and 3D) was buffered.
+    pending_since: Option<std::time::Instant>,
 }
+
+/// Rows sent per flush of the plots and the 3D clutch.
+const FLUSH_ROWS: usize = 2048;
+
+/// The longest a buffered row waits before it is sent, so that a viewer watching a paced or
+/// live run sees each frame within a tenth of a second.
+const FLUSH_AFTER: std::time::Duration = std::time::Duration::from_millis(100);
 
 impl Logger {
     /// `path` under this run's prefix (`runs/<label>/` in a comparison, nothing alone).
@@ -129,6 +141,9 @@ impl Logger {
             last_heat_labels: None,
             solver_steps: 0,
             marked: Vec::new(),
+            clutch_rows: Default::default(),
+            event_rows: Default::default(),
+            pending_since: None,
         };
         logger.log_static_clutch()?;
         logger.log_gearbox(Gear::Rest, ClutchPhase::Open, true)?;
@@ -197,10 +212,24 @@ impl Logger {
     /// Logs one frame.
     pub fn frame(&mut self, f: &Frame) -> anyhow::Result<()> {
         self.set_time(f);
-        self.log_clutch(f)?;
+        self.push_clutch(f);
         self.log_heat_colors(f)?;
         self.log_states(f)?;
-        self.series.push(&self.rec, f)
+        self.series.push(f);
+        let since = *self
+            .pending_since
+            .get_or_insert_with(std::time::Instant::now);
+        if self.series.pending() >= FLUSH_ROWS || since.elapsed() >= FLUSH_AFTER {
+            self.flush_rows()?;
+        }
+        Ok(())
+    }
+
+    /// Sends the buffered rows of the plots and the 3D clutch.
+    fn flush_rows(&mut self) -> anyhow::Result<()> {
+        self.pending_since = None;
+        self.series.flush(&self.rec)?;
+        self.flush_clutch()
     }
 
     /// The state lanes and the gearbox schematic, when a state changes.
@@ -298,7 +327,7 @@ impl Logger {
         mut self,
         report: &crate::report::RunReport,
     ) -> anyhow::Result<(RecordingStream, Vec<super::output::PlotRange>)> {
-        self.series.flush(&self.rec)?;
+        self.flush_rows()?;
         self.rec.log_static(
             self.at(p::SUMMARY_DOC),
             &TextDocument::from_markdown(report.markdown()),

@@ -444,9 +444,6 @@ struct Column {
     values: Vec<f64>,
 }
 
-/// Rows sent per flush.
-const FLUSH_ROWS: usize = 512;
-
 /// The time series of one run being logged: the table's entries this run has, their styles
 /// logged once, their rows buffered and sent as columns.
 pub struct SeriesBuffer {
@@ -559,8 +556,8 @@ impl SeriesBuffer {
         })
     }
 
-    /// Buffers one frame's row of every series, sending the rows when enough are waiting.
-    pub fn push(&mut self, rec: &RecordingStream, f: &Frame) -> anyhow::Result<()> {
+    /// Buffers one frame's row of every series (the logger sends them, [`SeriesBuffer::flush`]).
+    pub fn push(&mut self, f: &Frame) {
         self.times.push(f.t);
         self.steps.push(f.index as i64);
         for c in &mut self.columns {
@@ -572,10 +569,11 @@ impl SeriesBuffer {
             }
             c.values.push(v);
         }
-        if self.times.len() >= FLUSH_ROWS {
-            self.flush(rec)?;
-        }
-        Ok(())
+    }
+
+    /// Rows waiting to be sent.
+    pub fn pending(&self) -> usize {
+        self.times.len()
     }
 
     /// Each plot's data range so far (plots without a finite value left out).

@@ -433,3 +433,100 @@ fn recorded_values_are_the_simulators_at_each_frame() {
         assert!((got - want).abs() < 1e-9, "{entity}: {got} vs {want}");
     }
 }
+
+/// The rows of one component of an entity, by `step` (frame number), in order.
+fn component_rows<C: rerun::Component>(
+    path: &Path,
+    entity: &str,
+    component: rerun::ComponentIdentifier,
+) -> Vec<(i64, Vec<C>)> {
+    let step = rerun::external::re_log_types::TimelineName::from("step");
+    let mut out = Vec::new();
+    for (recording, chunk) in chunks(path) {
+        if !recording || chunk.is_static() || chunk.entity_path().to_string() != entity {
+            continue;
+        }
+        let steps: Vec<i64> = chunk.iter_indices(&step).map(|(t, _)| t.as_i64()).collect();
+        let rows = chunk
+            .iter_component::<C>(component)
+            .map(|r| r.as_slice().to_vec());
+        out.extend(steps.into_iter().zip(rows));
+    }
+    out.sort_by_key(|(s, _)| *s);
+    out
+}
+
+/// The 3D clutch draws the simulated state at every frame (its rows are sent as columns, the
+/// frames at events apart): each shoe turns about its pin by the plotted swing times the
+/// exaggeration, the contact arcs are there exactly while the shoes press on the drum, and the
+/// pressure label reads the plotted peak pressure.
+#[test]
+fn the_3d_clutch_draws_the_simulated_swing_and_contact_at_every_frame() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("paper_config_b.toml"),
+            "--save",
+            "b.rrd",
+            "--set",
+            "record.swing_exaggeration=20",
+            "-q",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let rrd = dir.path().join("b.rrd");
+    let swing = scalar_series(&rrd, "/plots/shoe/swing_deg");
+    let pressure = scalar_series(&rrd, "/plots/shoe/peak_pressure_mpa");
+    let shoes: Vec<_> = (0..3)
+        .map(|i| {
+            component_rows::<rerun::components::RotationAxisAngle>(
+                &rrd,
+                &format!("/world/clutch/shoe_{i}"),
+                rerun::Transform3D::descriptor_rotation_axis_angle().component,
+            )
+        })
+        .collect();
+    let arcs = component_rows::<rerun::components::LineStrip3D>(
+        &rrd,
+        "/world/clutch/contact",
+        rerun::LineStrips3D::descriptor_strips().component,
+    );
+    let labels = component_rows::<rerun::components::Text>(
+        &rrd,
+        "/world/clutch/contact",
+        rerun::LineStrips3D::descriptor_labels().component,
+    );
+    assert!(swing.len() > 100, "{} frames", swing.len());
+    for rows in shoes.iter().chain([&shoes[0]]) {
+        assert_eq!(rows.len(), swing.len());
+    }
+    assert_eq!((arcs.len(), labels.len()), (swing.len(), swing.len()));
+    // Shoe i's pin sits at 120°·i; its drawn angle is the pin's less 20 × the swing.
+    let mut pressed = 0;
+    for (k, &(step, swing_deg)) in swing.iter().enumerate() {
+        for (i, rows) in shoes.iter().enumerate() {
+            let (s, rotation) = &rows[k];
+            assert_eq!(*s, step);
+            let want = (120.0 * i as f64 - 20.0 * swing_deg).to_radians();
+            let got = f64::from(rotation[0].0.angle.radians());
+            assert!(
+                (got - want).abs() < 1e-5,
+                "frame {step}, shoe {i}: {got} vs {want} rad"
+            );
+        }
+        let (s, strips) = &arcs[k];
+        let (_, p_mpa) = pressure[k];
+        assert_eq!((*s, pressure[k].0), (step, step));
+        if p_mpa > 0.0 {
+            pressed += 1;
+            assert_eq!(strips.len(), 48, "frame {step}: 3 shoes × 16 segments");
+            let label = labels[k].1[7].as_str();
+            assert_eq!(label, format!("p_a = {p_mpa:.2} MPa"), "frame {step}");
+        } else {
+            assert!(strips.is_empty() || strips.len() == 48, "frame {step}");
+        }
+    }
+    assert!(pressed > swing.len() / 2, "{pressed} of {}", swing.len());
+}
