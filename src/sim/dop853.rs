@@ -727,6 +727,18 @@ mod tests {
         let s = st.step(&mut rhs, t, &y, &f0, 1.0).expect("step");
         assert_eq!(s.h, 1e-4);
         assert_eq!(st.c.h, 1e-4 * 6.0);
+        // A cut step that grows past the proposal grows: 0.1 s cut from a 0.2 s proposal, at
+        // an error far below the tolerance (about h⁹/9! = 3e-15 against 1e-6), may take
+        // 6 × 0.1 = 0.6 s next, more than the 0.2 s before it.
+        let loose = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..tol
+        };
+        let mut st = Dop853::new(loose, 0.2);
+        let s = st.step(&mut rhs, t, &y, &f0, 0.1).expect("step");
+        assert_eq!(s.h, 0.1, "cut at the limit");
+        assert!((st.c.h - 0.6).abs() < 1e-15, "next {}", st.c.h);
     }
 
     /// After a rejection the next proposal does not grow (Hairer's rule), cut step or not:

@@ -2483,3 +2483,96 @@ fn a_rides_lining_life_is_its_distance_times_the_rides_to_the_limit() {
         other => panic!("{other:?}"),
     }
 }
+
+/// With the input held at rest the driven shaft overruns it, and the clutch drags it back: in
+/// Configuration B (the shoes on the driven shaft, spinning at twice the contact speed) the
+/// held mode's clutch torque is the backward slip's, negative, the same as a shift slipping
+/// backwards, and the held input does not accelerate.
+#[test]
+fn a_held_input_drags_the_driven_shaft_back() {
+    use super::model::{Mode, Model};
+    let s = scene("paper_config_b.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut y = m.initial_state();
+    let w = 2.0 * s.system.clutch.contact_speed();
+    (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (0.0, w);
+    let at = |mode| {
+        let ctx = super::model::Ctx {
+            mode,
+            on_drum: true,
+            ..m.initial_ctx()
+        };
+        m.dynamics(&ctx, 0.5, &y)
+    };
+    let (held, backward) = (at(Mode::Held), at(Mode::Shift(-1.0)));
+    assert!(held.tau_c < 0.0, "τ_c = {} N·m", held.tau_c);
+    assert_eq!(held.tau_c, backward.tau_c);
+    assert_eq!(held.alpha2, backward.alpha2);
+    assert_eq!(held.alpha1, 0.0);
+}
+
+/// A break-away says whether the torque asked of the locked clutch exceeds its capacity (a
+/// torque step past it, here 300 N·m on the input at 1.5 × the contact speed) or only
+/// reaches it (the root of a smooth crossing, here with no torque at all).
+#[test]
+fn a_break_away_says_whether_the_torque_exceeds_the_capacity() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Transition;
+    use super::model::{Mode, Model};
+    for (input, want) in [(300.0, "exceeds T_s"), (0.0, "reaches the static capacity")] {
+        let mut s = scene("paper_config_a.toml");
+        if let Drive::Phases(p) = &mut s.system.drive {
+            (p[0].input_torque, p[0].load_torque) = (input, 0.0);
+        }
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        let mut y = m.initial_state();
+        let w = 1.5 * s.system.clutch.contact_speed();
+        (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (w, w);
+        let mut out = Transition {
+            ctx: super::model::Ctx {
+                mode: Mode::Second,
+                on_drum: true,
+                ..m.initial_ctx()
+            },
+            y,
+            event: None,
+            stop: None,
+        };
+        DrivetrainGuard::BreakAway.fire(&m, &mut out, 0.5);
+        let (kind, detail) = out.event.expect("an event");
+        assert_eq!(kind, EventKind::BreakAway);
+        assert!(detail.contains(want), "{input} N·m: {detail}");
+    }
+}
+
+/// The rider's lane shows "accelerating" only where the trace rises faster than 0.1 m/s²: on
+/// a ramp of exactly 0.1 m/s² (0 to 36 km/h in 100 s: 10 m/s over 100 s, exact in floating
+/// point) every frame on the throttle is cruising; on one a hair steeper (36.5 km/h) they
+/// are accelerating.
+#[test]
+fn the_riders_lane_says_accelerating_only_above_0_1_m_per_s2() {
+    for (top, want) in [
+        ("36", RiderState::Cruising),
+        ("36.5", RiderState::Accelerating),
+    ] {
+        let csv = format!("time_s,speed_km_h\n0,0\n5,0\n105,{top}\n115,{top}\n");
+        let (s, _dir) = cycle_scene(&csv, "[sim]\nduration_s = 100\n");
+        if let Drive::Cycle(c) = &s.system.drive {
+            let slope = c.trace.slope(c.trace.segment(50.0), 50.0);
+            assert_eq!(slope == 0.1, top == "36", "slope {slope} m/s²");
+        }
+        let (_, sink) = recorded(&s);
+        let on_ramp: Vec<RiderState> = sink
+            .frames
+            .iter()
+            .filter(|f| f.t > 20.0 && f.t < 100.0)
+            .filter_map(|f| f.rider.as_ref().map(|r| r.state))
+            .collect();
+        assert!(on_ramp.len() > 100, "{} frames", on_ramp.len());
+        assert!(
+            on_ramp.iter().all(|&st| st == want),
+            "{top} km/h: {:?}",
+            on_ramp.iter().find(|&&st| st != want)
+        );
+    }
+}
