@@ -2576,3 +2576,31 @@ fn the_riders_lane_says_accelerating_only_above_0_1_m_per_s2() {
         );
     }
 }
+
+/// No frame shows the friction interface hotter than the run's interface peak, in either
+/// configuration, beyond the peak's sampling: the frames read the interface at their own
+/// instants (the event frames at the events), the peak only at step ends and events, so a
+/// frame inside a step may see a little more: 1.2 mK at 380 K in A, 25 mK at 460 K in B
+/// (5.6e-5), within the 1e-4 allowed. In the scooter's launch in B the peak sits at a step
+/// cut at an event (a cut step that read the slip heat at its uncut end put it 0.28 K, 6e-4,
+/// low), so the frames there must find the same value.
+#[test]
+fn no_frame_is_hotter_at_the_interface_than_the_runs_peak() {
+    for name in ["scooter_config_a.toml", "scooter_config_b.toml"] {
+        let (r, sink) = recorded(&scene(name));
+        let peak = r.thermal.expect("thermal").interface_peak;
+        let hottest = sink
+            .frames
+            .iter()
+            .filter_map(|f| f.thermal.map(|t| t.interface_temperature))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            hottest <= peak * (1.0 + 1e-4),
+            "{name}: frame {hottest} K, peak {peak} K"
+        );
+        assert!(
+            hottest > peak - 1.0,
+            "{name}: frame {hottest} K, peak {peak} K"
+        );
+    }
+}
