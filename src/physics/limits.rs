@@ -23,6 +23,15 @@ pub enum Bound {
 
 impl Bound {
     /// (the value, whether it may be equalled, how it is written).
+    /// The bound's value and whether it is closed, without its words ([`Bound::parts`]).
+    fn value(self) -> Option<(f64, bool)> {
+        match self {
+            Bound::Free => None,
+            Bound::Open(x) | Bound::OpenAt(x, _) => Some((x, false)),
+            Bound::Closed(x) | Bound::ClosedAt(x, _) => Some((x, true)),
+        }
+    }
+
     fn parts(self) -> Option<(f64, bool, String)> {
         match self {
             Bound::Free => None,
@@ -65,15 +74,17 @@ impl Limit {
 
     /// Whether `v` is finite and inside the range.
     pub fn allows(&self, v: f64) -> bool {
-        let lo = match self.low.parts() {
+        // Checked for every value of every scene (and of every design of a sweep): the bounds'
+        // words are formatted only for a refusal.
+        let lo = match self.low.value() {
             None => true,
-            Some((x, true, _)) => v >= x,
-            Some((x, false, _)) => v > x,
+            Some((x, true)) => v >= x,
+            Some((x, false)) => v > x,
         };
-        let hi = match self.high.parts() {
+        let hi = match self.high.value() {
             None => true,
-            Some((x, true, _)) => v <= x,
-            Some((x, false, _)) => v < x,
+            Some((x, true)) => v <= x,
+            Some((x, false)) => v < x,
         };
         v.is_finite() && lo && hi
     }
