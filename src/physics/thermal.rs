@@ -823,6 +823,15 @@ mod tests {
         assert!((closed * 1e3 - 6.0 / (3.0 * 23.0 * 72.5 * 0.891_007)).abs() < 1e-8);
     }
 
+    /// Of equal depths the first counts: a lining that has not worn is deepest (0 m) at its
+    /// heel, the first point, not at its toe.
+    #[test]
+    fn an_unworn_profile_is_deepest_at_its_heel() {
+        let c = clutch();
+        let prof = WearProfile::of(&c, 0.0, 11);
+        assert_eq!(prof.max(), (0.0, c.params().lining_start));
+    }
+
     #[test]
     fn the_interface_rise_is_the_wall_gradient_plus_the_flash() {
         // Hand values for the source's drum (r 72.5 mm, b 23 mm, 60° linings, 3 mm steel wall)

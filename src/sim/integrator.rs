@@ -531,6 +531,17 @@ pub fn locate_root_traced(
 pub(super) mod tests {
     use super::*;
 
+    /// The first size to try: the proposal where it is shorter than the limit; the limit where
+    /// the proposal would stop within 1e-6 of a step short of it (no sliver left to step); the
+    /// limit where that is shorter.
+    #[test]
+    fn the_first_try_takes_the_limit_rather_than_leave_a_sliver() {
+        assert_eq!(first_try(0.5, 1.0), 0.5);
+        assert_eq!(first_try(1.0 - 1e-7, 1.0), 1.0);
+        assert_eq!(first_try(1.0 - 1e-5, 1.0), 1.0 - 1e-5);
+        assert_eq!(first_try(2.0, 1.0), 1.0);
+    }
+
     /// y' = −y on one component, y'' = −y on two more: exact solutions known.
     const N: usize = 3;
     type State = [f64; N];

@@ -566,6 +566,17 @@ impl Run<'_> {
             if self.t >= t_end {
                 if lp.next_break < lp.breakpoints.len() {
                     lp.next_break += 1;
+                    // Breakpoints are merged apart, so the next lies ahead: passing one never
+                    // leaves the loop at the same instant for ever.
+                    debug_assert!(
+                        lp.breakpoints
+                            .get(lp.next_break)
+                            .is_none_or(|&b| b > self.t),
+                        "breakpoint {} at {:?} s is not after t = {} s",
+                        lp.next_break,
+                        lp.breakpoints.get(lp.next_break),
+                        self.t
+                    );
                     lp.guards_valid = false;
                     self.model.at_breakpoint(&mut self.ctx, self.t);
                     stop = self.settle(sink, None)?;

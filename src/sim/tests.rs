@@ -567,6 +567,22 @@ fn a_trace_too_steep_to_follow_is_reported_as_missed() {
         .filter(|e| e.kind == EventKind::TraceMissEnd)
         .count();
     assert!(starts >= 1 && starts - ends <= 1, "{:?}", kinds(&r));
+    // The time off the trace is the events' own: each end less its start, and the run's end
+    // less a start still open.
+    let (mut want, mut since) = (0.0, None);
+    for e in &r.events {
+        match e.kind {
+            EventKind::TraceMissStart => since = Some(e.t),
+            EventKind::TraceMissEnd => want += e.t - since.take().expect("a start"),
+            _ => {}
+        }
+    }
+    want += since.map_or(0.0, |t| c.duration - t);
+    assert!(
+        (c.time_missed - want).abs() < 1e-12,
+        "{} vs {want} s",
+        c.time_missed
+    );
 }
 
 #[test]
@@ -2603,4 +2619,70 @@ fn no_frame_is_hotter_at_the_interface_than_the_runs_peak() {
             "{name}: frame {hottest} K, peak {peak} K"
         );
     }
+}
+
+/// The rider's guards are the command's distances to its limits (positive while the context
+/// holds): with the law asking for u (about −22 at 72 km/h over a trace at rest, +0.5 set by
+/// hand through the integral), saturating high is 1 − u away, low u + 1, the pedal u on the
+/// throttle and −u on the brake, and a command saturated at s comes off it at s·u − 1.
+#[test]
+fn the_riders_guards_are_the_commands_distances_to_its_limits() {
+    use super::guards::Memo;
+    use super::model::Model;
+    use super::rider::RiderGuard as G;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let c = m.cycle().expect("a cycle");
+    let mut ctx = m.initial_ctx();
+    (ctx.rider.hold, ctx.rider.braking) = (false, false);
+    for v in [20.0, 0.0] {
+        let mut y = m.initial_state();
+        y[super::state::OMEGA2] = v / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+        if v == 0.0 {
+            // At rest on a trace at rest the law is its integral's term alone: k_i·∫e = 0.5.
+            y[super::state::ERROR_INTEGRAL] = 0.5 / c.rider.ki;
+        }
+        let u = m.rider(&ctx, 0.0, &y).expect("a rider").unsaturated;
+        let value = |g: G, ctx: &super::model::Ctx| g.value(&m, ctx, 0.0, &y, &mut Memo::default());
+        assert_eq!(value(G::SaturateHigh, &ctx), 1.0 - u, "u = {u}");
+        assert_eq!(value(G::SaturateLow, &ctx), u + 1.0, "u = {u}");
+        let mut braking = ctx;
+        braking.rider.braking = true;
+        assert_eq!(value(G::Pedal, &ctx), u);
+        assert_eq!(value(G::Pedal, &braking), -u);
+        for sat in [1, -1] {
+            let mut saturated = ctx;
+            saturated.rider.saturated = sat;
+            assert_eq!(value(G::Unsaturate, &saturated), f64::from(sat) * u - 1.0);
+        }
+    }
+}
+
+/// After a change of context the rider's pedal follows the command's sign (braking where
+/// u < 0), except right after the pedal's own guard fired, whose value sits at zero.
+#[test]
+fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
+    use super::guards::Guard;
+    use super::model::Model;
+    use super::rider::RiderGuard;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let c = m.cycle().expect("a cycle");
+    let mut y = m.initial_state();
+    // 72 km/h over a trace at rest: u ≈ −22, a brake.
+    y[super::state::OMEGA2] = 20.0 / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+    let mut ctx = m.initial_ctx();
+    ctx.rider.hold = false;
+    ctx.rider.braking = false;
+    let mut derived = ctx;
+    m.derive_rider(&mut derived, 0.0, &y, None);
+    assert!(derived.rider.braking, "{:?}", derived.rider);
+    let mut after_pedal = ctx;
+    m.derive_rider(
+        &mut after_pedal,
+        0.0,
+        &y,
+        Some(Guard::Rider(RiderGuard::Pedal)),
+    );
+    assert!(!after_pedal.rider.braking, "{:?}", after_pedal.rider);
 }
