@@ -94,8 +94,9 @@ pub struct Logger {
 /// Rows sent per flush of the plots and the 3D clutch.
 const FLUSH_ROWS: usize = 2048;
 
-/// The longest a buffered row waits before it is sent, so that a viewer watching a paced or
-/// live run sees each frame within a tenth of a second.
+/// The longest a buffered row waits before it is sent, so that a viewer watching a live run
+/// sees each frame within a tenth of a second (a paced run also sends what it has before each
+/// wait, so a slow-motion run shows each frame as it comes).
 const FLUSH_AFTER: std::time::Duration = std::time::Duration::from_millis(100);
 
 impl Logger {
@@ -360,6 +361,10 @@ pub fn drain(
                 if let Some(factor) = realtime {
                     let t0 = *first_t.get_or_insert(f.t);
                     let due = std::time::Duration::from_secs_f64(((f.t - t0) / factor).max(0.0));
+                    if due > start.elapsed() {
+                        // Paced: what is buffered is shown before the wait, not after it.
+                        logger.flush_rows().context("logging a frame")?;
+                    }
                     while let Some(wait) = due.checked_sub(start.elapsed()) {
                         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
                             return Ok(logger);
