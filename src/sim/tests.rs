@@ -2686,3 +2686,41 @@ fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
     );
     assert!(!after_pedal.rider.braking, "{:?}", after_pedal.rider);
 }
+
+/// A lock-up due with both shafts at rest is no slip turned round (the speeds match, at
+/// zero): it goes through the lock-up's own check, and with the shoes at rest the clutch holds
+/// nothing, so it slips the way the torque asks. Here the output is driven (a load of
+/// −30 N·m, downhill) with no drive: the driven shaft would run ahead, the clutch is asked
+/// backwards (τ_req < 0), and it slips at −1, not at the +1 of zero's sign.
+#[test]
+fn a_lock_up_at_rest_slips_the_way_the_torque_asks() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Transition;
+    use super::model::{Mode, Model};
+    let mut s = scene("paper_config_a.toml");
+    if let Drive::Phases(p) = &mut s.system.drive {
+        (p[0].input_torque, p[0].load_torque) = (0.0, -30.0);
+    }
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let y = m.initial_state();
+    let ctx = super::model::Ctx {
+        mode: Mode::Shift(1.0),
+        on_drum: true,
+        ..m.initial_ctx()
+    };
+    let second = super::model::Ctx {
+        mode: Mode::Second,
+        ..ctx
+    };
+    let tau_req = m.dynamics(&second, 0.5, &y).tau_req;
+    assert!(tau_req < 0.0, "τ_req = {tau_req} N·m");
+    let mut out = Transition {
+        ctx,
+        y,
+        event: None,
+        stop: None,
+    };
+    DrivetrainGuard::LockUp.fire(&m, &mut out, 0.5);
+    assert_eq!(out.ctx.mode, Mode::Shift(-1.0));
+    assert!(out.event.is_none(), "{:?}", out.event);
+}
