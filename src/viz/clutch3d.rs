@@ -312,23 +312,21 @@ pub(super) struct ClutchRows {
     contact: ArcRows,
 }
 
-/// Rows of one batch of force arrows: every row's arrows, and how many each row has.
 impl ClutchRows {
     /// Where the parts are: the carrier (in the ground frame), the drum, the shoes about their
     /// pins, the springs between them.
     fn push_pose(&mut self, d: &ClutchDrawing, f: &Frame, phi: f64) {
-        let rows = self;
         let z_top = d.width / 2.0;
         let turn = |a: f64| a.rem_euclid(std::f64::consts::TAU) as f32;
         // The drum turns at the slip angle relative to the carrier; in the ground frame the whole
         // carrier assembly turns as well.
-        rows.carrier.push(turn(f.carrier_angle));
-        rows.drum.push(turn(f.drum_angle - f.carrier_angle));
-        rows.shoes.resize_with(d.shoes, Vec::new);
-        for (i, shoe) in rows.shoes.iter_mut().enumerate() {
+        self.carrier.push(turn(f.carrier_angle));
+        self.drum.push(turn(f.drum_angle - f.carrier_angle));
+        self.shoes.resize_with(d.shoes, Vec::new);
+        for (i, shoe) in self.shoes.iter_mut().enumerate() {
             shoe.push((d.pin_angle(i) - phi) as f32);
         }
-        rows.springs.extend((0..d.shoes).map(|i| {
+        self.springs.extend((0..d.shoes).map(|i| {
             let (s1, s2) = d.spring_anchors(i, phi);
             ClutchDrawing::spring_coil(s1, s2, 7, 2.2 * d.unit())
                 .into_iter()
@@ -407,6 +405,7 @@ impl ClutchRows {
     }
 }
 
+/// Rows of one batch of force arrows: every row's arrows, and how many each row has.
 #[derive(Debug, Default)]
 struct ArrowRows {
     origins: Vec<[f32; 3]>,
