@@ -592,7 +592,19 @@ impl Run<'_> {
                 )?;
                 return Ok(StopReason::TimeLimit);
             }
+            let before = (self.t, lp.stepper.control().rejected, lp.at_instant);
             stop = self.take_step(sink, lp, t_end)?;
+            // Every pass either moves time on, or retries (a rejection counted), or takes a
+            // crossing at its instant (counted against MAX_SETTLE): a pass that does none of
+            // these would loop for ever.
+            debug_assert!(
+                self.t > before.0
+                    || lp.stepper.control().rejected > before.1
+                    || lp.at_instant > before.2
+                    || stop.is_some(),
+                "a pass of the step loop at t = {} s changed nothing",
+                before.0
+            );
         }
         Ok(stop.unwrap_or(StopReason::TimeLimit))
     }
@@ -1156,6 +1168,27 @@ mod tests {
                 check_invariants(&y0, &at(i, w), backward)
                     .expect("within the floor, or the right way");
             }
+        }
+    }
+
+    /// A node past 1500 °C (1773.15 K) leaves the thermal model: the drum or the shoes at
+    /// 1800 K stop the run with its reason, at 1700 K the run goes on. (The interface, hotter
+    /// than the drum, usually says so first; the shoes are a node of their own.)
+    #[test]
+    fn a_node_past_1500_c_leaves_the_model() {
+        let y0 = [0.0; st::N];
+        for i in [st::DRUM_T, st::LINING_T] {
+            let at = |k: f64| {
+                let mut y = y0;
+                y[i] = k;
+                Step::constant(1.0, 0.5, y)
+            };
+            let e = check_invariants(&y0, &at(1800.0), false).expect_err("melts");
+            assert!(
+                matches!(&e, SimError::OutsideModel { what, .. } if what.contains("1500 °C")),
+                "{e:?}"
+            );
+            check_invariants(&y0, &at(1700.0), false).expect("below 1500 °C");
         }
     }
 

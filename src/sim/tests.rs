@@ -2724,3 +2724,53 @@ fn a_lock_up_at_rest_slips_the_way_the_torque_asks() {
     assert_eq!(out.ctx.mode, Mode::Shift(-1.0));
     assert!(out.event.is_none(), "{:?}", out.event);
 }
+
+/// Events far apart get windows of their own: between the paper's upshift (5.27 s) and its
+/// lock-up (7.61 s), outside both windows (half-width 10 ms), the frames come at the scene's
+/// 100 Hz, not at the event rate, while inside each window they come at 1 kHz. The window is
+/// narrower than the steps, so the step that runs into the lock-up's window starts well
+/// before it: a window that merged with the last one, however far, would sample that step's
+/// whole length densely.
+#[test]
+fn events_far_apart_get_dense_windows_of_their_own() {
+    let s = with_sets(
+        "paper_config_a.toml",
+        &["record.event_window_s=0.01", "record.event_rate_hz=1000"],
+    );
+    let (r, sink) = recorded(&s);
+    let at = |kind: EventKind| r.events.iter().find(|e| e.kind == kind).expect("event").t;
+    let (up, lock) = (at(EventKind::UpshiftStart), at(EventKind::LockUp));
+    assert!(lock - up > 1.0, "{up} and {lock} s");
+    let times = |a: f64, b: f64| -> Vec<f64> {
+        sink.frames
+            .iter()
+            .map(|f| f.t)
+            .filter(|&t| t > a && t < b)
+            .collect()
+    };
+    let between = times(up + 0.02, lock - 0.02);
+    assert!(between.len() > 100, "{} frames", between.len());
+    assert!(
+        between
+            .windows(2)
+            .all(|w| (w[1] - w[0] - 0.01).abs() < 1e-9),
+        "{between:?}"
+    );
+    // Inside, every gap is at most 1 ms (the event's own two frames, before and after it,
+    // add a gap of zero).
+    let inside = times(up - 0.009, up + 0.009);
+    assert!(inside.len() >= 17, "{inside:?}");
+    assert!(
+        inside.windows(2).all(|w| w[1] - w[0] < 0.001 + 1e-9),
+        "{inside:?}"
+    );
+}
+
+/// Zero counts as forward: a slip direction or a torque's side taken from an exact zero is +1.
+#[test]
+fn the_sign_of_zero_is_forward() {
+    use super::model::sign;
+    assert_eq!(sign(0.0), 1.0);
+    assert_eq!(sign(3.0), 1.0);
+    assert_eq!(sign(-1e-300), -1.0);
+}
