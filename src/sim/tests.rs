@@ -2774,3 +2774,19 @@ fn the_sign_of_zero_is_forward() {
     assert_eq!(sign(3.0), 1.0);
     assert_eq!(sign(-1e-300), -1.0);
 }
+
+/// The nodes are at ambient only when both are: a warm lining or a warm drum alone is
+/// something to cool (a rest with either is stepped, not skipped).
+#[test]
+fn the_nodes_are_at_ambient_only_when_both_are() {
+    use super::model::Model;
+    let s = scene("paper_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let y = m.initial_state();
+    assert!(m.at_ambient(&y));
+    for i in [super::state::DRUM_T, super::state::LINING_T] {
+        let mut warm = y;
+        warm[i] += 1.0;
+        assert!(!m.at_ambient(&warm), "node {i} 1 K warm");
+    }
+}
