@@ -22,8 +22,7 @@ pub enum Bound {
 }
 
 impl Bound {
-    /// (the value, whether it may be equalled, how it is written).
-    /// The bound's value and whether it is closed, without its words ([`Bound::parts`]).
+    /// The bound's value and whether it may be equalled, without its words.
     fn value(self) -> Option<(f64, bool)> {
         match self {
             Bound::Free => None,
@@ -32,14 +31,14 @@ impl Bound {
         }
     }
 
+    /// (the value, whether it may be equalled, how it is written).
     fn parts(self) -> Option<(f64, bool, String)> {
-        match self {
-            Bound::Free => None,
-            Bound::Open(x) => Some((x, false, fmt_num(x))),
-            Bound::Closed(x) => Some((x, true, fmt_num(x))),
-            Bound::OpenAt(x, key) => Some((x, false, format!("{key} = {}", fmt_num(x)))),
-            Bound::ClosedAt(x, key) => Some((x, true, format!("{key} = {}", fmt_num(x)))),
-        }
+        let (x, closed) = self.value()?;
+        let words = match self {
+            Bound::OpenAt(_, key) | Bound::ClosedAt(_, key) => format!("{key} = {}", fmt_num(x)),
+            _ => fmt_num(x),
+        };
+        Some((x, closed, words))
     }
 }
 

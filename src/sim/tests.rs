@@ -1709,6 +1709,15 @@ fn the_output_shaft_turns_at_the_driven_speed_over_n2() {
     }
 }
 
+/// The model's initial state with the vehicle at `v` m/s (the driven shaft at the wheel's
+/// speed in second gear's ratio to the output), for the rider's tests on a drive cycle.
+fn riding_at(m: &super::model::Model, v: f64) -> super::state::State {
+    let c = m.cycle().expect("a cycle");
+    let mut y = m.initial_state();
+    y[super::state::OMEGA2] = v / c.scooter.rear_wheel_radius * m.sys.gearbox.second_ratio;
+    y
+}
+
 /// The rider's command is the PI law's value while free and the limit it saturated at
 /// otherwise: at 72 km/h with the trace at rest (t = 0), the error is −20 m/s and the law asks
 /// for about kp·e ≈ −22, far past full brake; saturated low the command is −1, saturated
@@ -1718,9 +1727,7 @@ fn the_riders_command_is_its_limit_while_saturated() {
     use super::model::Model;
     let s = scene("wmtc_part1_config_a.toml");
     let m = Model::new(&s.system, s.sim.tolerances.max_step);
-    let c = m.cycle().expect("a cycle");
-    let mut y = m.initial_state();
-    y[super::state::OMEGA2] = 20.0 / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+    let y = riding_at(&m, 20.0);
     let mut ctx = m.initial_ctx();
     ctx.rider.hold = false;
     let command = |ctx: &super::model::Ctx| m.rider(ctx, 0.0, &y).expect("a rider");
@@ -2233,8 +2240,7 @@ fn the_riders_integral_winds_back_while_saturated() {
     let s = scene("wmtc_part1_config_a.toml");
     let m = Model::new(&s.system, s.sim.tolerances.max_step);
     let c = m.cycle().expect("a cycle");
-    let mut y = m.initial_state();
-    y[super::state::OMEGA2] = 20.0 / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+    let y = riding_at(&m, 20.0);
     let mut ctx = m.initial_ctx();
     ctx.rider.hold = false;
     let rate = |ctx: &super::model::Ctx| m.rhs(ctx, 0.0, &y)[ERROR_INTEGRAL];
@@ -2636,8 +2642,7 @@ fn the_riders_guards_are_the_commands_distances_to_its_limits() {
     let mut ctx = m.initial_ctx();
     (ctx.rider.hold, ctx.rider.braking) = (false, false);
     for v in [20.0, 0.0] {
-        let mut y = m.initial_state();
-        y[super::state::OMEGA2] = v / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+        let mut y = riding_at(&m, v);
         if v == 0.0 {
             // At rest on a trace at rest the law is its integral's term alone: k_i·∫e = 0.5.
             y[super::state::ERROR_INTEGRAL] = 0.5 / c.rider.ki;
@@ -2667,10 +2672,8 @@ fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
     use super::rider::RiderGuard;
     let s = scene("wmtc_part1_config_a.toml");
     let m = Model::new(&s.system, s.sim.tolerances.max_step);
-    let c = m.cycle().expect("a cycle");
-    let mut y = m.initial_state();
     // 72 km/h over a trace at rest: u ≈ −22, a brake.
-    y[super::state::OMEGA2] = 20.0 / c.scooter.rear_wheel_radius * s.system.gearbox.second_ratio;
+    let y = riding_at(&m, 20.0);
     let mut ctx = m.initial_ctx();
     ctx.rider.hold = false;
     ctx.rider.braking = false;

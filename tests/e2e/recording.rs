@@ -321,9 +321,12 @@ fn stdout_streams_a_decodable_recording() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// One scalar series of a recording, by its `step` (frame number): (step, value) in order.
-pub fn scalar_series(path: &Path, entity: &str) -> Vec<(i64, f64)> {
-    let component = rerun::Scalars::descriptor_scalars().component;
+/// The rows of one component of an entity, by `step` (frame number), in order.
+fn component_rows<C: rerun::Component>(
+    path: &Path,
+    entity: &str,
+    component: rerun::ComponentIdentifier,
+) -> Vec<(i64, Vec<C>)> {
     let step = rerun::external::re_log_types::TimelineName::from("step");
     let mut out = Vec::new();
     for (recording, chunk) in chunks(path) {
@@ -331,14 +334,22 @@ pub fn scalar_series(path: &Path, entity: &str) -> Vec<(i64, f64)> {
             continue;
         }
         let steps: Vec<i64> = chunk.iter_indices(&step).map(|(t, _)| t.as_i64()).collect();
-        let values: Vec<f64> = chunk
-            .iter_slices::<f64>(component)
-            .map(|v| v.first().copied().unwrap_or(f64::NAN))
-            .collect();
-        out.extend(steps.into_iter().zip(values));
+        let rows = chunk
+            .iter_component::<C>(component)
+            .map(|r| r.as_slice().to_vec());
+        out.extend(steps.into_iter().zip(rows));
     }
-    out.sort_by_key(|&(s, _)| s);
+    out.sort_by_key(|(s, _)| *s);
     out
+}
+
+/// One scalar series of a recording, by its `step` (frame number): (step, value) in order.
+pub fn scalar_series(path: &Path, entity: &str) -> Vec<(i64, f64)> {
+    let component = rerun::Scalars::descriptor_scalars().component;
+    component_rows::<rerun::components::Scalar>(path, entity, component)
+        .into_iter()
+        .map(|(s, v)| (s, v.first().map_or(f64::NAN, |x| x.0.0)))
+        .collect()
 }
 
 /// The frame numbers at which each event's state is shown (the frame right after it), read off
@@ -432,28 +443,6 @@ fn recorded_values_are_the_simulators_at_each_frame() {
         let got = at(&scalar_series(&rrd, entity), last);
         assert!((got - want).abs() < 1e-9, "{entity}: {got} vs {want}");
     }
-}
-
-/// The rows of one component of an entity, by `step` (frame number), in order.
-fn component_rows<C: rerun::Component>(
-    path: &Path,
-    entity: &str,
-    component: rerun::ComponentIdentifier,
-) -> Vec<(i64, Vec<C>)> {
-    let step = rerun::external::re_log_types::TimelineName::from("step");
-    let mut out = Vec::new();
-    for (recording, chunk) in chunks(path) {
-        if !recording || chunk.is_static() || chunk.entity_path().to_string() != entity {
-            continue;
-        }
-        let steps: Vec<i64> = chunk.iter_indices(&step).map(|(t, _)| t.as_i64()).collect();
-        let rows = chunk
-            .iter_component::<C>(component)
-            .map(|r| r.as_slice().to_vec());
-        out.extend(steps.into_iter().zip(rows));
-    }
-    out.sort_by_key(|(s, _)| *s);
-    out
 }
 
 /// The 3D clutch draws the simulated state at every frame (its rows are sent as columns, the
