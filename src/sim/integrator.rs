@@ -212,6 +212,17 @@ impl<const N: usize> Control<N> {
         self.tol.atol + self.tol.rtol * y0.abs().max(y1.abs())
     }
 
+    /// Refuses the step just accepted (the caller found what the error estimate cannot see)
+    /// and sets the next try to `h`: the refusal counts as a rejection, and the solver trace
+    /// shows the attempt as rejected.
+    pub fn refuse_last(&mut self, h: f64) {
+        self.h = h;
+        self.rejected += 1;
+        if let Some(last) = self.attempts.as_mut().and_then(|log| log.last_mut()) {
+            last.accepted = false;
+        }
+    }
+
     /// Notes an attempt in the solver trace, when it is on.
     pub(super) fn log(&mut self, h: f64, error_norm: f64) {
         if let Some(log) = &mut self.attempts {
@@ -540,6 +551,34 @@ pub(super) mod tests {
         assert_eq!(first_try(1.0 - 1e-7, 1.0), 1.0);
         assert_eq!(first_try(1.0 - 1e-5, 1.0), 1.0 - 1e-5);
         assert_eq!(first_try(2.0, 1.0), 1.0);
+    }
+
+    /// A step refused by the caller after the stepper accepted it counts as one rejection,
+    /// sets the next try, and shows in the solver trace as rejected (the attempts before it
+    /// untouched).
+    #[test]
+    fn a_refused_step_is_a_rejection_and_the_next_try_is_given() {
+        let tol = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-6,
+            max_step: 1.0,
+        };
+        let mut c = Control::<1>::new(tol, 0.2);
+        c.rejected = 3;
+        c.attempts = Some(vec![]);
+        c.log(0.4, 2.0);
+        c.log(0.2, 0.5);
+        c.refuse_last(0.1);
+        assert_eq!((c.h, c.rejected), (0.1, 4));
+        let accepted: Vec<bool> = c.attempts.iter().flatten().map(|a| a.accepted).collect();
+        assert_eq!(accepted, [false, false]);
+        c.log(0.1, 0.5);
+        let accepted: Vec<bool> = c.attempts.iter().flatten().map(|a| a.accepted).collect();
+        assert_eq!(accepted, [false, false, true]);
+        c.refuse_last(0.05);
+        let accepted: Vec<bool> = c.attempts.iter().flatten().map(|a| a.accepted).collect();
+        assert_eq!(accepted, [false, false, false]);
+        assert_eq!((c.h, c.rejected), (0.05, 5));
     }
 
     /// y' = −y on one component, y'' = −y on two more: exact solutions known.

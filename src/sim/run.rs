@@ -248,6 +248,14 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
     Ok(())
 }
 
+/// Whether a step with no guard crossing, over which the slip heat went from `q0` to `q1` J,
+/// passed a slip reversal between its ends: the heat fell by more than rounding (1e-9 of it,
+/// or 1e-9 J near zero). Steps of 1e-9 s or less are let through to the invariant check, so
+/// halving them cannot go on for ever.
+pub(super) fn hides_a_reversal(q0: f64, q1: f64, h: f64) -> bool {
+    q1 < q0 - 1e-9 * q0.abs().max(1.0) && h > 1e-9
+}
+
 /// The thermal nodes whose peaks are located inside steps: drum, shoes.
 const PEAK_NODES: [usize; 2] = [st::DRUM_T, st::LINING_T];
 
@@ -663,10 +671,8 @@ impl Run<'_> {
         // guard locates it.
         let (q0, q1) = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
         let crosses = g1s.iter().any(|g| *g <= 0.0);
-        if !crosses && q1 < q0 - 1e-9 * q0.abs().max(1.0) && step.h > 1e-9 {
-            let c = lp.stepper.control();
-            c.h = 0.5 * step.h;
-            c.rejected += 1;
+        if !crosses && hides_a_reversal(q0, q1, step.h) {
+            lp.stepper.control().refuse_last(0.5 * step.h);
             return Ok(None);
         }
         self.steps += 1;
@@ -1169,6 +1175,25 @@ mod tests {
                     .expect("within the floor, or the right way");
             }
         }
+    }
+
+    /// A step hides a slip reversal when the heat fell by more than 1e-9 of itself (1e-9 J
+    /// below 1 J): from 1000 J, 999.999 J (a fall of 1e-3 J, past the 1e-6 J allowed) does,
+    /// 999.999_999_5 J (5e-7 J) does not; from 0 J, −2e-9 J does, −1e-9 J and −5e-10 J do not. A
+    /// rise never does, and a step of 1e-9 s or less is left to the invariant check.
+    #[test]
+    fn a_step_whose_heat_falls_hides_a_reversal() {
+        assert!(hides_a_reversal(1000.0, 999.999, 0.1));
+        assert!(!hides_a_reversal(1000.0, 999.999_999_5, 0.1));
+        assert!(hides_a_reversal(0.0, -2e-9, 0.1));
+        assert!(!hides_a_reversal(0.0, -5e-10, 0.1));
+        assert!(
+            !hides_a_reversal(0.0, -1e-9, 0.1),
+            "a fall of exactly the allowance"
+        );
+        assert!(!hides_a_reversal(1000.0, 1001.0, 0.1));
+        assert!(hides_a_reversal(1000.0, 999.0, 2e-9));
+        assert!(!hides_a_reversal(1000.0, 999.0, 1e-9));
     }
 
     /// A node past 1500 °C (1773.15 K) leaves the thermal model: the drum or the shoes at
