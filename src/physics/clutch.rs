@@ -998,12 +998,13 @@ impl Clutch {
     /// Spring extension beyond the installed length when the shoes have swung by φ, m:
     /// L(φ) − L0.
     pub fn spring_extension(&self, phi: f64) -> f64 {
-        match (&self.linkage, self.params.spring_extension) {
-            (Some(geo), SpringExtension::Linkage(_)) => geo.length(phi) - geo.rest_length,
-            (Some(geo), SpringExtension::AtContact(_)) => geo.length(phi) - geo.length(0.0),
+        // A linkage is built only from `SpringExtension::Linkage`; an extension given at
+        // contact has none and grows linearly with the swing.
+        match &self.linkage {
+            Some(geo) => geo.length(phi) - geo.rest_length,
             // With no lining gap the shoes rest on the drum: at contact from the start.
-            (None, _) if self.contact_rotation == 0.0 => self.extension_at_contact,
-            (None, _) => self.extension_at_contact * phi / self.contact_rotation,
+            None if self.contact_rotation == 0.0 => self.extension_at_contact,
+            None => self.extension_at_contact * phi / self.contact_rotation,
         }
     }
 

@@ -385,10 +385,9 @@ impl Cycle {
     /// The times at which each lap ends, s: trace points, the last the trace's end.
     pub fn lap_ends(&self) -> Vec<f64> {
         let times = self.trace.times();
+        // k·per_lap ≤ laps·⌊(N − 1)/laps⌋ ≤ N − 1: every index is a point of the trace.
         let per_lap = (times.len() - 1) / self.laps.max(1);
-        (1..=self.laps.max(1))
-            .map(|k| times[(k * per_lap).min(times.len() - 1)])
-            .collect()
+        (1..=self.laps.max(1)).map(|k| times[k * per_lap]).collect()
     }
 
     /// The road load at the output at t on trace segment `seg` (the trace's grade when it has

@@ -2793,3 +2793,53 @@ fn the_nodes_are_at_ambient_only_when_both_are() {
         assert!(!m.at_ambient(&warm), "node {i} 1 K warm");
     }
 }
+
+/// The stop guard watches the shaft that stops first: while shifting the slower of the two
+/// (either may lead: ω1 = 10, ω2 = 2 rad/s gives 2, and so does ω1 = 2, ω2 = 10); with the
+/// input held the driven shaft (ω2 = 3); in first gear or in second the input, ω1 = 7 forwards
+/// and −7 rolling backwards.
+#[test]
+fn the_stop_guard_watches_the_shaft_that_stops_first() {
+    use super::drivetrain::DrivetrainGuard;
+    use super::guards::Memo;
+    use super::model::{Ctx, Mode, Model};
+    let s = scene("paper_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let stop = |mode: Mode, backward: bool, w1: f64, w2: f64| {
+        let mut y = m.initial_state();
+        (y[super::state::OMEGA1], y[super::state::OMEGA2]) = (w1, w2);
+        let ctx = Ctx {
+            mode,
+            backward,
+            ..m.initial_ctx()
+        };
+        DrivetrainGuard::Stop.value(&m, &ctx, 0.0, &y, &mut Memo::default())
+    };
+    assert_eq!(stop(Mode::Shift(1.0), false, 10.0, 2.0), 2.0);
+    assert_eq!(stop(Mode::Shift(-1.0), false, 2.0, 10.0), 2.0);
+    assert_eq!(stop(Mode::Shift(1.0), true, 10.0, 2.0), 2.0);
+    assert_eq!(stop(Mode::Held, false, 0.0, 3.0), 3.0);
+    assert_eq!(stop(Mode::First, false, 7.0, 1.4), 7.0);
+    assert_eq!(stop(Mode::Second, false, 7.0, 7.0), 7.0);
+    assert_eq!(stop(Mode::First, true, -7.0, -1.4), 7.0);
+}
+
+/// The frames' clutch heat power, integrated over the run by the trapezoid rule, gives back
+/// the slip heat the integrator accumulated (a state of its own, not read from the frames):
+/// the paper scene in A, at 100 frames/s and 2000/s around its events, to 1e-5 (it closes
+/// to 2.8e-6: the trapezoid's error over the slip's curvature).
+#[test]
+fn the_frames_heat_power_integrates_to_the_slip_heat() {
+    let (r, sink) = recorded(&scene("paper_config_a.toml"));
+    let heat: f64 = sink
+        .frames
+        .windows(2)
+        .map(|w| 0.5 * (w[0].clutch_heat_power + w[1].clutch_heat_power) * (w[1].t - w[0].t))
+        .sum();
+    let want = r.energy.clutch_heat;
+    assert!(want > 100.0, "the scene slips: {want} J");
+    assert!(
+        (heat - want).abs() < 1e-5 * want,
+        "frames {heat} J, integrator {want} J"
+    );
+}
