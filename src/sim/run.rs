@@ -236,7 +236,7 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
         });
     }
     let (q0, q1) = (y0[st::CLUTCH_HEAT], y1[st::CLUTCH_HEAT]);
-    if q1 < q0 - 1e-9 * q0.abs().max(1.0) {
+    if heat_fell(q0, q1) {
         return Err(SimError::Invariant {
             t: step.t1(),
             what: format!(
@@ -248,12 +248,17 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
     Ok(())
 }
 
+/// Whether the slip heat, which only grows, fell from `q0` to `q1` J by more than rounding:
+/// 1e-9 of it, or 1e-9 J near zero.
+fn heat_fell(q0: f64, q1: f64) -> bool {
+    q1 < q0 - 1e-9 * q0.abs().max(1.0)
+}
+
 /// Whether a step with no guard crossing, over which the slip heat went from `q0` to `q1` J,
-/// passed a slip reversal between its ends: the heat fell by more than rounding (1e-9 of it,
-/// or 1e-9 J near zero). Steps of 1e-9 s or less are let through to the invariant check, so
-/// halving them cannot go on for ever.
+/// passed a slip reversal between its ends: the heat fell ([`heat_fell`]). Steps of 1e-9 s or
+/// less are let through to the invariant check, so halving them cannot go on for ever.
 pub(super) fn hides_a_reversal(q0: f64, q1: f64, h: f64) -> bool {
-    q1 < q0 - 1e-9 * q0.abs().max(1.0) && h > 1e-9
+    heat_fell(q0, q1) && h > 1e-9
 }
 
 /// The thermal nodes whose peaks are located inside steps: drum, shoes.
@@ -1194,6 +1199,30 @@ mod tests {
         assert!(!hides_a_reversal(1000.0, 1001.0, 0.1));
         assert!(hides_a_reversal(1000.0, 999.0, 2e-9));
         assert!(!hides_a_reversal(1000.0, 999.0, 1e-9));
+    }
+
+    /// A step over which the slip heat fell past rounding breaks the run's laws (its slip
+    /// direction is not the slip's): from 1000 J to 999.999 J is an invariant error, to
+    /// 999.999_999_5 J (5e-7 J, within 1e-9 of it) is not.
+    #[test]
+    fn slip_heat_that_falls_is_an_invariant_error() {
+        let y0 = {
+            let mut y = [0.0; st::N];
+            y[st::CLUTCH_HEAT] = 1000.0;
+            y
+        };
+        let at = |q: f64| {
+            let mut y = y0;
+            y[st::CLUTCH_HEAT] = q;
+            Step::constant(1.0, 0.5, y)
+        };
+        let e = check_invariants(&y0, &at(999.999), false).expect_err("the heat fell");
+        assert!(
+            matches!(&e, SimError::Invariant { what, .. } if what.contains("slip heat decreased")),
+            "{e:?}"
+        );
+        check_invariants(&y0, &at(999.999_999_5), false).expect("rounding");
+        check_invariants(&y0, &at(1000.5), false).expect("a rise");
     }
 
     /// A node past 1500 °C (1773.15 K) leaves the thermal model: the drum or the shoes at

@@ -2843,3 +2843,59 @@ fn the_frames_heat_power_integrates_to_the_slip_heat() {
         "frames {heat} J, integrator {want} J"
     );
 }
+
+/// The clutch's slip direction by mode: a shift's own (−1 stays −1), backwards with the
+/// input held, forwards in first gear, and stuck or at rest the required torque's sign.
+#[test]
+fn the_slip_direction_is_the_modes() {
+    use super::model::Mode;
+    assert_eq!(Mode::Shift(-1.0).slip_direction(5.0), -1.0);
+    assert_eq!(Mode::Shift(1.0).slip_direction(-5.0), 1.0);
+    assert_eq!(Mode::Held.slip_direction(5.0), -1.0);
+    assert_eq!(Mode::First.slip_direction(-5.0), 1.0);
+    for mode in [Mode::Rest, Mode::Second] {
+        assert_eq!(mode.slip_direction(-3.0), -1.0, "{mode:?}");
+        assert_eq!(mode.slip_direction(3.0), 1.0, "{mode:?}");
+    }
+}
+
+/// What each of the rider's guards changes when it fires: saturating high holds the command
+/// at +1, low at −1 (full brake), unsaturating frees it; the pedal and the feedforward's side
+/// turn over; nothing else moves. (What the command is in each context is
+/// `the_riders_command_is_its_limit_while_saturated`.)
+#[test]
+fn the_riders_guards_set_what_they_say() {
+    use super::guards::Transition;
+    use super::model::Model;
+    use super::rider::RiderGuard as G;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let y = riding_at(&m, 10.0);
+    let mut ctx = m.initial_ctx();
+    (ctx.rider.hold, ctx.rider.braking, ctx.rider.ff_drive) = (false, false, true);
+    let fired = |g: G, ctx: super::model::Ctx| {
+        let mut out = Transition {
+            ctx,
+            y,
+            event: None,
+            stop: None,
+        };
+        g.fire(&m, &mut out);
+        out.ctx.rider
+    };
+    let free = ctx.rider;
+    let high = fired(G::SaturateHigh, ctx);
+    assert_eq!(high.saturated, 1);
+    let low = fired(G::SaturateLow, ctx);
+    assert_eq!(low.saturated, -1);
+    let mut saturated = ctx;
+    saturated.rider.saturated = -1;
+    assert_eq!(fired(G::Unsaturate, saturated).saturated, 0);
+    assert_eq!(fired(G::Pedal, ctx).braking, !free.braking);
+    assert_eq!(fired(G::Feedforward, ctx).ff_drive, !free.ff_drive);
+    for (g, changed) in [(G::SaturateHigh, high), (G::SaturateLow, low)] {
+        let mut expect = free;
+        expect.saturated = changed.saturated;
+        assert_eq!(changed, expect, "{g:?} changes only the saturation");
+    }
+}
