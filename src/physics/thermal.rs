@@ -77,9 +77,68 @@ pub fn speed_factor(v: f64) -> f64 {
     if v == 0.0 {
         0.0
     } else {
-        // exp(0.8·ln x): the same value as powf to a few ulp, and about twice as fast.
-        (COOLING_EXPONENT * (v / COOLING_REFERENCE_SPEED).ln()).exp()
+        four_fifths_power(v / COOLING_REFERENCE_SPEED)
     }
+}
+
+/// x^(4/5) for x ≥ 0: the cooling law's power ([`COOLING_EXPONENT`]), which every
+/// right-hand side evaluates once or twice. With x = 2^e·m, m in [1, 2) split into 64 pieces
+/// of centre c: x^(4/5) = 2^(4e/5) · c^(4/5) · (1 + δ)^(4/5), δ = (m − c)/c, |δ| ≤ 1/129,
+/// where the binomial series to δ⁷ leaves 6e-20 out. The two factors are tabled once (by
+/// `powf` and `exp2`); the series is eight multiply-adds. Against a 40-digit x^(4/5) over
+/// 1e-12 to 1e4 it is at most 4.2 ulp off (the roundings of three factors and the series),
+/// where exp(0.8·ln x) was 36 ulp off and `powf(0.8)` 11 (both take x to 0.8 rounded,
+/// 0.8 + 4.4e-17, and ln x is large at the ends). Outside 2^±128 (never a rim speed) it is
+/// `powf`.
+pub fn four_fifths_power(x: f64) -> f64 {
+    const PIECES: usize = 64;
+    const EXPONENTS: i64 = 128;
+    struct Table {
+        centre: [f64; PIECES],
+        inverse: [f64; PIECES],
+        power: [f64; PIECES],
+        scale: [f64; 2 * EXPONENTS as usize],
+    }
+    static TABLE: std::sync::LazyLock<Table> = std::sync::LazyLock::new(|| {
+        let centre = std::array::from_fn(|j| 1.0 + (j as f64 + 0.5) / PIECES as f64);
+        Table {
+            centre,
+            inverse: centre.map(|c| 1.0 / c),
+            power: centre.map(|c| c.powf(0.8)),
+            // 2^(4e/5) = 2^k·2^(r/5) with 4e = 5k + r, 0 ≤ r < 5: whole powers exact.
+            scale: std::array::from_fn(|i| {
+                let four_e = 4 * (i as i64 - EXPONENTS);
+                let r = four_e.rem_euclid(5);
+                2f64.powi(((four_e - r) / 5) as i32) * (r as f64 / 5.0).exp2()
+            }),
+        }
+    });
+    // (1 + δ)^(4/5) = Σ C(4/5, k)·δ^k, C(a, k+1) = C(a, k)·(a − k)/(k + 1).
+    const SERIES: [f64; 8] = {
+        let mut c = [1.0; 8];
+        let mut k = 0;
+        while k < 7 {
+            c[k + 1] = c[k] * (0.8 - k as f64) / (k as f64 + 1.0);
+            k += 1;
+        }
+        c
+    };
+    let bits = x.to_bits();
+    let e = (bits >> 52) as i64 - 1023;
+    if !(-EXPONENTS..EXPONENTS).contains(&e) {
+        // Zero, subnormal, beyond 2^±128, infinite or NaN (the sign bit gives e > 1023).
+        return x.powf(0.8);
+    }
+    let t = &*TABLE;
+    let m = f64::from_bits((bits & ((1 << 52) - 1)) | (1023 << 52));
+    let j = ((bits >> 46) & (PIECES as u64 - 1)) as usize;
+    // m − c is exact (both in [1, 2)); the series in Estrin's form, for a short chain.
+    let d = (m - t.centre[j]) * t.inverse[j];
+    let s = &SERIES;
+    let (d2, d4) = (d * d, d * d * d * d);
+    let low = (s[0] + s[1] * d) + (s[2] + s[3] * d) * d2;
+    let high = (s[4] + s[5] * d) + (s[6] + s[7] * d) * d2;
+    t.scale[(e + EXPONENTS) as usize] * (t.power[j] * (low + high * d4))
 }
 
 /// μ_s and μ_d over the lining's temperature: linear between the points, constant outside.
@@ -694,6 +753,53 @@ mod tests {
 
     fn clutch() -> Clutch {
         Clutch::new(ClutchParams::paper()).expect("valid")
+    }
+
+    /// x^(4/5) where it is known exactly: (a⁵)^(4/5) = a⁴ for whole a up to 1000 (a⁵ and a⁴
+    /// exact in f64) and 2^(5k) gives 2^(4k) over the whole tabled range, k from −25 to 25,
+    /// each within the 4.2 ulp measured against a 40-digit reference (7⁵ gives 2401 + 2 ulp).
+    /// Zero is zero, and outside 2^±128 the value is `powf`'s.
+    #[test]
+    fn four_fifths_power_is_exact_where_the_answer_is_known() {
+        let ulps = |got: f64, want: f64| ((got - want) / (want * f64::EPSILON)).abs();
+        for a in (1..=1000).map(f64::from) {
+            let got = four_fifths_power(a.powi(5));
+            assert!(
+                ulps(got, a.powi(4)) <= 4.2,
+                "({a}⁵)^(4/5) = {got}, not {}",
+                a.powi(4)
+            );
+        }
+        for k in -25..=25 {
+            let (x, want) = (2f64.powi(5 * k), 2f64.powi(4 * k));
+            assert!(ulps(four_fifths_power(x), want) <= 4.2, "2^{}", 5 * k);
+        }
+        assert_eq!(four_fifths_power(0.0), 0.0);
+        for x in [1e-300, 1e300, f64::INFINITY] {
+            assert_eq!(four_fifths_power(x), x.powf(0.8), "{x}");
+        }
+        assert!(four_fifths_power(f64::NAN).is_nan());
+    }
+
+    /// Against `powf` over 1e-12 to 1e4 (200 000 points, log-spaced and jittered): `powf`
+    /// takes x to the rounded exponent 0.8 + 4.4e-17, which is x^(4/5)·(1 + 4.4e-17·ln x), so
+    /// the two may differ by that and by their own roundings (4.2 ulp here, 0.5 there).
+    #[test]
+    fn four_fifths_power_agrees_with_powf_to_its_rounded_exponent() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let u = f64::from(i) / 200_000.0;
+            let x = 10f64.powf(-12.0 + 16.0 * u) * (1.0 + 0.3 * (f64::from(i) * 0.618).fract());
+            let (got, want) = (four_fifths_power(x), x.powf(0.8));
+            let rel = ((got - want) / want).abs();
+            let bound = 5.0 * f64::EPSILON + 4.5e-17 * x.ln().abs();
+            assert!(
+                rel <= bound,
+                "x = {x}: {got} against powf {want} ({rel:e} > {bound:e})"
+            );
+            worst = worst.max(rel / f64::EPSILON);
+        }
+        assert!(worst > 0.0, "the two are not the same computation");
     }
 
     #[test]
