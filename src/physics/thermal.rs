@@ -72,6 +72,7 @@ impl Cooling {
 }
 
 /// (|v|/10 m/s)^0.8, the forced-convection factor of rim speed `v`.
+#[inline]
 pub fn speed_factor(v: f64) -> f64 {
     let v = v.abs();
     if v == 0.0 {
@@ -90,6 +91,7 @@ pub fn speed_factor(v: f64) -> f64 {
 /// where exp(0.8·ln x) was 36 ulp off and `powf(0.8)` 11 (both take x to 0.8 rounded,
 /// 0.8 + 4.4e-17, and ln x is large at the ends). Outside 2^±128 (never a rim speed) it is
 /// `powf`.
+#[inline]
 pub fn four_fifths_power(x: f64) -> f64 {
     const PIECES: usize = 64;
     const EXPONENTS: i64 = 128;

@@ -153,14 +153,28 @@ impl<const N: usize> Step<N> {
     /// The dense-output state at time t inside the step: Hairer's nested form, of which the
     /// 5th-order pair's quartic is the first five terms.
     pub fn at(&self, t: f64) -> [f64; N] {
+        let s = self.fraction(t);
+        std::array::from_fn(|i| self.interpolate(i, s))
+    }
+
+    /// Component `i` of [`Step::at`] alone (the same value), for a search along one
+    /// component such as a node's peak.
+    pub fn component_at(&self, i: usize, t: f64) -> f64 {
+        self.interpolate(i, self.fraction(t))
+    }
+
+    /// Where t lies in the step, 0 to 1.
+    fn fraction(&self, t: f64) -> f64 {
         debug_assert!(self.dense, "the step's dense output is not built");
-        let s = ((t - self.t0) / self.h).clamp(0.0, 1.0);
+        ((t - self.t0) / self.h).clamp(0.0, 1.0)
+    }
+
+    /// The dense output of component `i` at fraction `s` of the step.
+    fn interpolate(&self, i: usize, s: f64) -> f64 {
         let s1 = 1.0 - s;
         let [r1, r2, r3, r4, r5, r6, r7, r8] = &self.rcont;
-        std::array::from_fn(|i| {
-            let tail = r5[i] + s * (r6[i] + s1 * (r7[i] + s * r8[i]));
-            r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * tail)))
-        })
+        let tail = r5[i] + s * (r6[i] + s1 * (r7[i] + s * r8[i]));
+        r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * tail)))
     }
 }
 
@@ -728,6 +742,22 @@ pub(super) mod tests {
             let t = s.h * k as f64 / 10.0;
             assert!((s.at(t)[1] - t.sin()).abs() < 1e-7);
         }
+    }
+
+    /// One component of the dense output is that component of the whole state, bit for bit,
+    /// inside the step and clamped to its ends outside it.
+    #[test]
+    fn one_component_of_the_dense_output_is_the_states() {
+        let s = sine_step();
+        for k in -2..=12 {
+            let t = s.h * f64::from(k) / 10.0;
+            let y = s.at(t);
+            for (i, yi) in y.iter().enumerate() {
+                assert_eq!(s.component_at(i, t), *yi, "component {i} at {t} s");
+            }
+        }
+        assert_eq!(s.component_at(1, -1.0), s.component_at(1, 0.0));
+        assert!((s.component_at(1, s.h) - s.h.sin()).abs() < 1e-7);
     }
 
     /// Regression: cutting a step at an event once shortened `h`, which rescaled the dense

@@ -849,7 +849,7 @@ impl Run<'_> {
             let [drum, shoe] = [0, 1].map(|k| {
                 let i = PEAK_NODES[k];
                 if turns[k] {
-                    interior_max(|t| step.at(t)[i], step.t0, step.t1())
+                    interior_max(|t| step.component_at(i, t), step.t0, step.t1())
                 } else {
                     f64::NEG_INFINITY
                 }
