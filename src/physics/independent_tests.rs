@@ -595,7 +595,11 @@ fn trace_slopes_and_knots_by_hand() {
     assert_eq!(t.slope(2, 16.5), -2.0);
     assert_eq!(t.slope(2, 17.0), 0.0, "held after the end");
     assert_eq!(t.slope(0, 9.0), 0.0, "held before the start");
-    assert_eq!(t.slope(0, 10.0), 1.5, "the first segment holds from its start");
+    assert_eq!(
+        t.slope(0, 10.0),
+        1.5,
+        "the first segment holds from its start"
+    );
     assert_eq!(t.slope(2, 17.0 - 1e-9), -2.0, "and the last up to its end");
     assert_eq!(t.max_slope(), 2.0);
     assert_eq!(t.acceleration_knots(), &[10.0, 11.0, 14.0, 16.5, 17.0]);

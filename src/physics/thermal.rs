@@ -74,6 +74,12 @@ impl Cooling {
 /// (|v|/10 m/s)^0.8, the forced-convection factor of rim speed `v`.
 #[inline]
 pub fn speed_factor(v: f64) -> f64 {
+    const {
+        assert!(
+            COOLING_EXPONENT == 0.8,
+            "four_fifths_power is the power 0.8"
+        )
+    };
     let v = v.abs();
     if v == 0.0 {
         0.0
