@@ -2899,3 +2899,33 @@ fn the_riders_guards_set_what_they_say() {
         assert_eq!(changed, expect, "{g:?} changes only the saturation");
     }
 }
+
+/// The friction interface reads the slip, ω1 − ω2: its flash grows as 1/√|Δω| (a passage
+/// under a lining lasts arc/|Δω|, below the wall's diffusion time at these slips), so with
+/// rise(Δω) = p·(wall + flash·√(arc/|Δω|)) the differences over Δω = 10, 40, 160 rad/s stand
+/// in the ratio (1/√10 − 1/√40)/(1/√40 − 1/√160) = 2 whatever the wall and flash are. The
+/// driven shaft turns at 100 rad/s throughout, so ω1 + ω2 would give another ratio; a slip
+/// of −10 rad/s rises as +10 does.
+#[test]
+fn the_interface_reads_the_slip_between_the_shafts() {
+    use super::model::Model;
+    use super::state::{DRUM_T, OMEGA1, OMEGA2};
+    let s = scene("scooter_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let rise = |w1: f64| {
+        let mut y = m.initial_state();
+        (y[OMEGA1], y[OMEGA2], y[DRUM_T]) = (w1, 100.0, 350.0);
+        m.interface_temperature(&y, 500.0) - 350.0
+    };
+    let (r10, r40, r160) = (rise(110.0), rise(140.0), rise(260.0));
+    assert!(
+        r10 > r40 && r40 > r160 && r160 > 0.0,
+        "{r10} {r40} {r160} K"
+    );
+    let ratio = (r10 - r40) / (r40 - r160);
+    assert!((ratio - 2.0).abs() < 1e-9, "ratio {ratio}");
+    assert!(
+        (rise(90.0) - r10).abs() < 1e-12 * r10,
+        "a slip of −10 rad/s"
+    );
+}
