@@ -2929,3 +2929,42 @@ fn the_interface_reads_the_slip_between_the_shafts() {
         "a slip of −10 rad/s"
     );
 }
+
+/// The feedforward asks for the model's inertia at the current ratio: at rest and in first
+/// gear that ratio is n1 exactly (ω1 = n1·ω_out, so (ω1 + n1·w0)/(ω_out + w0) = n1 whatever
+/// w0), and F_ff − R/r_r = (I1·n1² + I2·n2²)/r_r²·a_trace. On the gentle trace at t = 5 s
+/// the preview reads a_trace(5.5 s), above zero; at rest and at ω_out = 1 rad/s (where the
+/// regularisation weighs most) the force is that, to rounding.
+#[test]
+fn the_feedforward_asks_for_the_first_gear_inertia_at_rest_and_in_first() {
+    use super::model::Model;
+    use super::state::{OMEGA1, OMEGA2};
+    let (s, _dir) = cycle_scene(GENTLE, "");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let c = m.cycle().expect("a cycle");
+    let g = &m.sys.gearbox;
+    let t = 5.0;
+    let piece = c.trace.acceleration_piece(t + c.rider.preview);
+    let slope = c.trace.acceleration_on(piece, t + c.rider.preview);
+    assert!(slope > 0.01, "the trace accelerates ahead: {slope} m/s²");
+    let r_r = c.scooter.rear_wheel_radius;
+    let inertia =
+        g.input_inertia * g.first_ratio.powi(2) + g.driven_inertia * g.second_ratio.powi(2);
+    let mut ctx = m.initial_ctx();
+    (
+        ctx.rider.hold,
+        ctx.rider.ff_drive,
+        ctx.rider.preview_segment,
+    ) = (false, true, piece);
+    for w_out in [0.0, 1.0] {
+        let mut y = m.initial_state();
+        (y[OMEGA1], y[OMEGA2]) = (g.first_ratio * w_out, g.second_ratio * w_out);
+        let r = m.rider(&ctx, t, &y).expect("a rider");
+        let inertial = r.ff_force - r.road_torque / r_r;
+        let want = inertia / (r_r * r_r) * slope;
+        assert!(
+            (inertial - want).abs() <= 1e-12 * want,
+            "ω_out = {w_out} rad/s: {inertial} N against {want} N"
+        );
+    }
+}
