@@ -2290,6 +2290,36 @@ fn the_sampler_holds_steps_for_an_event_window() {
     assert_eq!((first, regular, dense), (100, 93, 140), "{times:?}");
 }
 
+/// Two events closer than a window (1.0 and 1.06 s, windows of ±0.05 s) share one window
+/// that reaches the later one's end: frames every 1/2000 s over (0.95, 1.11], 320 of them
+/// (the 100 Hz frames there fall on the same times), and 100 Hz again after it.
+#[test]
+fn overlapping_event_windows_merge_to_the_later_ones_end() {
+    use super::frames::FrameSampler;
+    use super::integrator::Step;
+    use super::model::Model;
+    let s = scene("paper_config_b.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let (y, ctx) = (m.initial_state(), m.initial_ctx());
+    let mut fs = FrameSampler::new(s.sim.frames);
+    fs.push(Step::constant(0.0, 1.0, y), ctx);
+    fs.push(Step::constant(1.0, 1.0, y), ctx);
+    fs.open_window(1.0);
+    fs.open_window(1.06);
+    let mut times = Vec::new();
+    fs.flush_older_than(&m, f64::INFINITY, |f: Frame| {
+        times.push(f.t);
+        Ok::<(), ()>(())
+    })
+    .expect("flushed");
+    let dense = times
+        .iter()
+        .filter(|&&t| t > 0.95 + 1e-9 && t <= 1.11 + 1e-9)
+        .count();
+    let after = times.iter().filter(|&&t| t > 1.11 + 1e-9).count();
+    assert_eq!((dense, after), (320, 89), "{times:?}");
+}
+
 /// The summary's RMS speed error is the frames' own: over the WMTC ride, e² integrated over the
 /// frames by the trapezoid rule, divided by the 600 s and square-rooted, agrees with the
 /// integrated ∫e² dt/T to 2 %.
@@ -2934,7 +2964,8 @@ fn the_interface_reads_the_slip_between_the_shafts() {
 /// gear that ratio is n1 exactly (ω1 = n1·ω_out, so (ω1 + n1·w0)/(ω_out + w0) = n1 whatever
 /// w0), and F_ff − R/r_r = (I1·n1² + I2·n2²)/r_r²·a_trace. On the gentle trace at t = 5 s
 /// the preview reads a_trace(5.5 s), above zero; at rest and at ω_out = 1 rad/s (where the
-/// regularisation weighs most) the force is that, to rounding.
+/// regularisation weighs most) the force is that, to rounding, and in second gear the ratio
+/// is the regularised one between the gears.
 #[test]
 fn the_feedforward_asks_for_the_first_gear_inertia_at_rest_and_in_first() {
     use super::model::Model;
@@ -2967,4 +2998,18 @@ fn the_feedforward_asks_for_the_first_gear_inertia_at_rest_and_in_first() {
             "ω_out = {w_out} rad/s: {inertial} N against {want} N"
         );
     }
+    // In second gear at ω_out = 1 rad/s (ω1 = n2): the ratio is (n2 + 0.1·n1)/1.1, between
+    // the gears, so the input's share is I1 times its square.
+    let mut y = m.initial_state();
+    (y[OMEGA1], y[OMEGA2]) = (g.second_ratio, g.second_ratio);
+    let ratio = (g.second_ratio + 0.1 * g.first_ratio) / 1.1;
+    let want = (g.input_inertia * ratio * ratio + g.driven_inertia * g.second_ratio.powi(2))
+        / (r_r * r_r)
+        * slope;
+    let r = m.rider(&ctx, t, &y).expect("a rider");
+    let inertial = r.ff_force - r.road_torque / r_r;
+    assert!(
+        (inertial - want).abs() <= 1e-12 * want,
+        "second gear: {inertial} N against {want} N"
+    );
 }
