@@ -1116,6 +1116,13 @@ mod tests {
         }
     }
 
+    /// A half-second step from t = 1 s that ends in `y0` with component `i` set to `v`.
+    fn step_to(y0: &State, i: usize, v: f64) -> Step<{ st::N }> {
+        let mut y = *y0;
+        y[i] = v;
+        Step::constant(1.0, 0.5, y)
+    }
+
     /// A guard above zero at the start and at or below it at the end crosses over the whole
     /// step; one that ends above zero, or NaN at either end, does not cross.
     #[test]
@@ -1165,11 +1172,7 @@ mod tests {
     #[test]
     fn a_shaft_turning_the_wrong_way_is_an_invariant_error() {
         let y0 = [0.0; st::N];
-        let at = |i: usize, w: f64| {
-            let mut y = y0;
-            y[i] = w;
-            Step::constant(1.0, 0.5, y)
-        };
+        let at = |i: usize, w: f64| step_to(&y0, i, w);
         for i in [st::OMEGA1, st::OMEGA2] {
             for (w, backward) in [(-1e-3, false), (1e-3, true)] {
                 let e = check_invariants(&y0, &at(i, w), backward).expect_err("wrong way");
@@ -1211,11 +1214,7 @@ mod tests {
             y[st::CLUTCH_HEAT] = 1000.0;
             y
         };
-        let at = |q: f64| {
-            let mut y = y0;
-            y[st::CLUTCH_HEAT] = q;
-            Step::constant(1.0, 0.5, y)
-        };
+        let at = |q: f64| step_to(&y0, st::CLUTCH_HEAT, q);
         let e = check_invariants(&y0, &at(999.999), false).expect_err("the heat fell");
         assert!(
             matches!(&e, SimError::Invariant { what, .. } if what.contains("slip heat decreased")),
@@ -1232,11 +1231,7 @@ mod tests {
     fn a_node_past_1500_c_leaves_the_model() {
         let y0 = [0.0; st::N];
         for i in [st::DRUM_T, st::LINING_T] {
-            let at = |k: f64| {
-                let mut y = y0;
-                y[i] = k;
-                Step::constant(1.0, 0.5, y)
-            };
+            let at = |k: f64| step_to(&y0, i, k);
             let e = check_invariants(&y0, &at(1800.0), false).expect_err("melts");
             assert!(
                 matches!(&e, SimError::OutsideModel { what, .. } if what.contains("1500 °C")),

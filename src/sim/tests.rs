@@ -2259,6 +2259,16 @@ fn the_riders_integral_winds_back_while_saturated() {
     assert_eq!(rate(&ctx), 0.0, "held");
 }
 
+/// A frame sampler of scene `s` holding two steps at rest, over [0, 1] and [1, 2] s.
+fn sampler_over_two_steps(s: &Scenario, m: &super::model::Model) -> super::frames::FrameSampler {
+    use super::integrator::Step;
+    let (y, ctx) = (m.initial_state(), m.initial_ctx());
+    let mut fs = super::frames::FrameSampler::new(s.sim.frames);
+    fs.push(Step::constant(0.0, 1.0, y), ctx);
+    fs.push(Step::constant(1.0, 1.0, y), ctx);
+    fs
+}
+
 /// The dense frames of an event window reach back before the event: the sampler holds the
 /// steps that end within a window's half-width (50 ms) of the newest, so an event found later
 /// still gets its frames before it. Two steps of 1 s, the first flushed (it ends before
@@ -2266,15 +2276,9 @@ fn the_riders_integral_winds_back_while_saturated() {
 /// 1/2000 s in (1.93, 2], 140 of them, besides its 100 at 100 Hz.
 #[test]
 fn the_sampler_holds_steps_for_an_event_window() {
-    use super::frames::FrameSampler;
-    use super::integrator::Step;
-    use super::model::Model;
     let s = scene("paper_config_b.toml");
-    let m = Model::new(&s.system, s.sim.tolerances.max_step);
-    let (y, ctx) = (m.initial_state(), m.initial_ctx());
-    let mut fs = FrameSampler::new(s.sim.frames);
-    fs.push(Step::constant(0.0, 1.0, y), ctx);
-    fs.push(Step::constant(1.0, 1.0, y), ctx);
+    let m = super::model::Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut fs = sampler_over_two_steps(&s, &m);
     let mut times = Vec::new();
     let mut take = |f: Frame| {
         times.push(f.t);
@@ -2295,15 +2299,9 @@ fn the_sampler_holds_steps_for_an_event_window() {
 /// (the 100 Hz frames there fall on the same times), and 100 Hz again after it.
 #[test]
 fn overlapping_event_windows_merge_to_the_later_ones_end() {
-    use super::frames::FrameSampler;
-    use super::integrator::Step;
-    use super::model::Model;
     let s = scene("paper_config_b.toml");
-    let m = Model::new(&s.system, s.sim.tolerances.max_step);
-    let (y, ctx) = (m.initial_state(), m.initial_ctx());
-    let mut fs = FrameSampler::new(s.sim.frames);
-    fs.push(Step::constant(0.0, 1.0, y), ctx);
-    fs.push(Step::constant(1.0, 1.0, y), ctx);
+    let m = super::model::Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut fs = sampler_over_two_steps(&s, &m);
     fs.open_window(1.0);
     fs.open_window(1.06);
     let mut times = Vec::new();
@@ -2979,37 +2977,30 @@ fn the_feedforward_asks_for_the_first_gear_inertia_at_rest_and_in_first() {
     let slope = c.trace.acceleration_on(piece, t + c.rider.preview);
     assert!(slope > 0.01, "the trace accelerates ahead: {slope} m/s²");
     let r_r = c.scooter.rear_wheel_radius;
-    let inertia =
-        g.input_inertia * g.first_ratio.powi(2) + g.driven_inertia * g.second_ratio.powi(2);
     let mut ctx = m.initial_ctx();
     (
         ctx.rider.hold,
         ctx.rider.ff_drive,
         ctx.rider.preview_segment,
     ) = (false, true, piece);
-    for w_out in [0.0, 1.0] {
+    // (ω1, ω2, the ratio the feedforward should read): at rest and in first gear at
+    // ω_out = 1 rad/s n1; in second gear at ω_out = 1 rad/s (ω1 = n2) (n2 + 0.1·n1)/1.1,
+    // between the gears.
+    let (n1, n2) = (g.first_ratio, g.second_ratio);
+    for (w1, w2, ratio) in [
+        (0.0, 0.0, n1),
+        (n1, n2, n1),
+        (n2, n2, (n2 + 0.1 * n1) / 1.1),
+    ] {
         let mut y = m.initial_state();
-        (y[OMEGA1], y[OMEGA2]) = (g.first_ratio * w_out, g.second_ratio * w_out);
+        (y[OMEGA1], y[OMEGA2]) = (w1, w2);
         let r = m.rider(&ctx, t, &y).expect("a rider");
         let inertial = r.ff_force - r.road_torque / r_r;
+        let inertia = g.input_inertia * ratio * ratio + g.driven_inertia * n2 * n2;
         let want = inertia / (r_r * r_r) * slope;
         assert!(
             (inertial - want).abs() <= 1e-12 * want,
-            "ω_out = {w_out} rad/s: {inertial} N against {want} N"
+            "ω1 = {w1}, ω2 = {w2} rad/s: {inertial} N against {want} N"
         );
     }
-    // In second gear at ω_out = 1 rad/s (ω1 = n2): the ratio is (n2 + 0.1·n1)/1.1, between
-    // the gears, so the input's share is I1 times its square.
-    let mut y = m.initial_state();
-    (y[OMEGA1], y[OMEGA2]) = (g.second_ratio, g.second_ratio);
-    let ratio = (g.second_ratio + 0.1 * g.first_ratio) / 1.1;
-    let want = (g.input_inertia * ratio * ratio + g.driven_inertia * g.second_ratio.powi(2))
-        / (r_r * r_r)
-        * slope;
-    let r = m.rider(&ctx, t, &y).expect("a rider");
-    let inertial = r.ff_force - r.road_torque / r_r;
-    assert!(
-        (inertial - want).abs() <= 1e-12 * want,
-        "second gear: {inertial} N against {want} N"
-    );
 }
