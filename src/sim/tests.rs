@@ -516,6 +516,77 @@ fn cycle_scene(trace_csv: &str, extra: &str) -> (Scenario, tempfile::TempDir) {
     (Scenario::load(&path, &[]).expect("valid"), dir)
 }
 
+/// The times of a run's events of one kind within [lo, hi] s.
+fn times_within(r: &RunSummary, kind: EventKind, lo: f64, hi: f64) -> Vec<f64> {
+    r.events
+        .iter()
+        .filter(|e| e.kind == kind && (lo..=hi).contains(&e.t))
+        .map(|e| e.t)
+        .collect()
+}
+
+/// A steady cruise between a configuration's two limits keeps the state it was reached in.
+/// The limits of the source's design, worked by hand (README, "Drive cycles"): the long-shoe
+/// capacity of docs/physics.md §2 against the road load R = ½ρ·CdA·v² + f_w·M·g at the
+/// 0.2364 m wheel through n2 = 5. A slipping clutch closes at a steady speed only where its
+/// dynamic capacity at the drum's speed beats the load (A above 57.5 km/h, B above 51.0), and
+/// a locked one holds while its static capacity does (A down to 46.4 km/h, B to 41.6). So a
+/// 52 km/h cruise in A slips through when reached from rest and stays locked when reached from
+/// 62 km/h (where it locks), and a 40 km/h one breaks away however it is reached; B at 46 km/h
+/// drags in first gear from below and stays locked from above.
+#[test]
+fn between_its_limits_a_cruise_keeps_the_state_it_was_reached_in() {
+    use EventKind::{BreakAway, Downshift, LockUp, UpshiftStart};
+    let ride = |trace: &str, extra: &str| {
+        let csv = format!("time_s,speed_km_h\n{}\n", trace.replace(' ', "\n"));
+        let (s, _dir) = cycle_scene(&csv, extra);
+        run(&s)
+    };
+    let b = "[gearbox]\nconfiguration = \"B\"\n";
+
+    // A, from rest to a 52 km/h cruise (22 to 82 s): shifting (slipping) all through it.
+    let r = ride("0,0 2,0 22,52 82,52 102,0 110,0", "");
+    assert!(
+        !times_within(&r, UpshiftStart, 0.0, 22.0).is_empty(),
+        "{:?}",
+        kinds(&r)
+    );
+    for kind in [LockUp, BreakAway, Downshift] {
+        let t = times_within(&r, kind, 22.0, 82.0);
+        assert!(t.is_empty(), "{} at {t:?} s in the cruise", kind.name());
+    }
+    // A, from 62 km/h (locked there) down to the same cruise (47 to 107 s): locked all through.
+    let r = ride("0,0 2,0 27,62 42,62 47,52 107,52 127,0 135,0", "");
+    assert!(
+        !times_within(&r, LockUp, 0.0, 42.0).is_empty(),
+        "{:?}",
+        kinds(&r)
+    );
+    let t = times_within(&r, BreakAway, 42.0, 107.0);
+    assert!(t.is_empty(), "break-away at {t:?} s in the cruise");
+    // A, from 62 km/h to 40 km/h, below the static limit: it breaks away as the cruise begins
+    // (49 s) and slips to its end (109 s).
+    let r = ride("0,0 2,0 27,62 42,62 49,40 109,40 125,0 133,0", "");
+    let t = times_within(&r, BreakAway, 42.0, 55.0);
+    assert_eq!(t.len(), 1, "{:?}", kinds(&r));
+    let t = times_within(&r, LockUp, 55.0, 109.0);
+    assert!(t.is_empty(), "lock-up at {t:?} s below the static limit");
+    // B, from rest to a 46 km/h cruise: in first gear, the shoes dragging, until the trace slows.
+    let r = ride("0,0 2,0 22,46 82,46 102,0 110,0", b);
+    let t = times_within(&r, UpshiftStart, 0.0, 82.0);
+    assert!(t.is_empty(), "upshift at {t:?} s");
+    assert!(r.cycle.as_ref().expect("a cycle").slip_time > 60.0);
+    // B, from 62 km/h to the same cruise: locked all through.
+    let r = ride("0,0 2,0 27,62 42,62 47,46 107,46 127,0 135,0", b);
+    assert!(
+        !times_within(&r, LockUp, 0.0, 42.0).is_empty(),
+        "{:?}",
+        kinds(&r)
+    );
+    let t = times_within(&r, BreakAway, 42.0, 107.0);
+    assert!(t.is_empty(), "break-away at {t:?} s in the cruise");
+}
+
 /// A gentle trace: 0 → 30 km/h in 30 s, 30 s of cruise, 15 s to rest, 10 s stopped.
 const GENTLE: &str = "time_s,speed_km_h\n0,0\n5,0\n35,30\n65,30\n80,0\n90,0\n";
 
