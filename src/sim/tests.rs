@@ -1000,6 +1000,38 @@ fn lock_up_events_carry_the_heat_of_their_shift() {
     assert!(r.events.iter().filter(|e| e.shift_heat.is_some()).count() == 1);
 }
 
+/// The frames' one-way clutch torque closes the driven shaft's balance in first gear
+/// (docs/physics.md §4: I2·α2 = τ_c + λ − T_out/n2, from the frame's own acceleration and
+/// torques), and is zero while the one-way clutch overruns (the shift, second gear).
+#[test]
+fn the_frames_one_way_clutch_torque_closes_the_driven_shafts_balance() {
+    let s = scene("scooter_config_a.toml");
+    let (_, sink) = recorded(&s);
+    let g = &s.system.gearbox;
+    let (mut carrying, mut free) = (0, 0);
+    for f in &sink.frames {
+        match f.gear {
+            Gear::First => {
+                let lambda = g.driven_inertia * f.driven.acceleration - f.clutch_torque
+                    + f.load_torque / g.second_ratio;
+                assert!(
+                    (f.owc_torque - lambda).abs() <= 1e-9 * lambda.abs().max(1.0),
+                    "t {} s: λ {} N·m in the frame, {lambda} N·m from the balance",
+                    f.t,
+                    f.owc_torque
+                );
+                carrying += usize::from(f.owc_torque > 1.0);
+            }
+            Gear::Shift | Gear::Second => {
+                assert_eq!(f.owc_torque, 0.0, "t {} s, {:?}", f.t, f.gear);
+                free += 1;
+            }
+            Gear::Rest => {}
+        }
+    }
+    assert!(carrying > 10 && free > 10, "{carrying} and {free} frames");
+}
+
 #[test]
 fn the_wear_summary_matches_the_profile_and_the_life_divides_the_limit() {
     let s = scene("scooter_config_a.toml");
@@ -2941,6 +2973,37 @@ fn the_frames_heat_power_integrates_to_the_slip_heat() {
         (heat - want).abs() < 1e-5 * want,
         "frames {heat} J, integrator {want} J"
     );
+    // A lock-up's shift heat is the slip heat since its shift began (the upshift, or the
+    // break-away from second gear): the same trapezoid over the frames between the two events.
+    let mut start = None;
+    let mut locks = 0;
+    for e in &r.events {
+        match e.kind {
+            EventKind::UpshiftStart | EventKind::BreakAway => start = Some(e.t),
+            EventKind::LockUp => {
+                let (a, b) = (start.take().expect("a shift before the lock-up"), e.t);
+                let within: Vec<_> = sink
+                    .frames
+                    .iter()
+                    .filter(|f| (a..=b).contains(&f.t))
+                    .collect();
+                let heat: f64 = within
+                    .windows(2)
+                    .map(|w| {
+                        0.5 * (w[0].clutch_heat_power + w[1].clutch_heat_power) * (w[1].t - w[0].t)
+                    })
+                    .sum();
+                let q = e.shift_heat.expect("a lock-up has its shift's heat");
+                assert!(
+                    q > 10.0 && (q - heat).abs() < 1e-4 * q,
+                    "{a} to {b} s: {q} J, frames {heat} J"
+                );
+                locks += 1;
+            }
+            _ => {}
+        }
+    }
+    assert!(locks >= 1, "{:?}", kinds(&r));
 }
 
 /// The clutch's slip direction by mode: a shift's own (−1 stays −1), backwards with the
