@@ -84,6 +84,13 @@ mod tests {
         for c in Configuration::ALL {
             let m = shipped_model(c).expect("loads");
             assert_eq!(m.metadata.configuration, Some(c));
+            // Trained on the grid shipped beside it (README, "Shipped models", says how to
+            // regenerate both).
+            assert_eq!(
+                m.metadata.data_sha256,
+                crate::surrogate::sha256_hex(GRID.as_bytes()),
+                "the shipped {c:?} model was trained on another grid than assets/source_grid.csv"
+            );
         }
         assert_eq!(source_grid().expect("parses").len(), 30 * 29 * 3 * 2);
     }

@@ -558,3 +558,52 @@ fn bad_params_and_columns_exit_2_and_write_nothing() {
         assert!(!dir.path().join("x.csv").exists());
     }
 }
+
+/// The shipped grid (`assets/source_grid.csv`, the networks' training data) is what the
+/// simulator gives now: a slice of it (two preloads, every mass, two scales, A and B, 232
+/// designs) swept again matches its rows byte for byte. A change of the physics that moves a
+/// figure must regenerate the grid and the models (README, "Shipped models").
+#[test]
+fn the_shipped_grid_is_what_the_sweep_gives_now() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let s = scene("scooter_config_a.toml");
+    let args = [
+        "sweep",
+        s.as_str(),
+        "--preload-n",
+        "135,562.5",
+        "--mass-kg",
+        "0.01:0.15:0.005",
+        "--geo-scale",
+        "0.95,1.0",
+        "--config",
+        "A,B",
+        "--out",
+        "slice.csv",
+        "-q",
+    ];
+    let o = clutchsim(dir.path(), &args);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let slice = std::fs::read_to_string(dir.path().join("slice.csv")).expect("slice");
+    let shipped = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/source_grid.csv"),
+    )
+    .expect("shipped grid");
+    let key = |row: &str| row.splitn(5, ',').take(4).collect::<Vec<_>>().join(",");
+    let rows: std::collections::HashMap<String, &str> =
+        shipped.lines().skip(1).map(|r| (key(r), r)).collect();
+    let mut lines = slice.lines();
+    assert_eq!(lines.next(), shipped.lines().next(), "the header");
+    let mut n = 0;
+    for row in lines {
+        let want = rows
+            .get(&key(row))
+            .unwrap_or_else(|| panic!("{} not in the grid", key(row)));
+        assert_eq!(
+            row, *want,
+            "regenerate assets/source_grid.csv and the models"
+        );
+        n += 1;
+    }
+    assert_eq!(n, 2 * 29 * 2 * 2);
+}
