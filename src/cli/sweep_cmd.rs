@@ -283,7 +283,7 @@ fn check_jobs(args: &SweepArgs, plan: &Plan, jobs: &[sweep::Job]) -> anyhow::Res
     }
     // The columns must be numbers of the summary: checked on the first design's.
     if !plan.extras.columns.is_empty() {
-        // An empty shard is refused before this, so there is a first job.
+        // More shards than designs are refused before this, so there is a first job.
         let first = &jobs[0];
         let v = &plan.variants[first.variant];
         let known = sweep::known_columns(&v.scene, &first.point)?;
@@ -351,9 +351,13 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         Some((k, n)) => sweep::shard(&plan.grid, k, n),
         None => plan.grid.clone(),
     };
-    if let (Some((k, n)), true) = (shard, jobs.is_empty()) {
+    // More shards than designs leaves some empty, and `merge` a part short: every shard of
+    // such a set is refused, not only the empty ones, so an array job fails at once and whole.
+    if let Some((k, n)) = shard
+        && n > plan.grid.len()
+    {
         return Err(UsageError(format!(
-            "--shard {k}/{n}: shard {k} of {n} would be empty: the grid has {}, so use at most {} shards",
+            "--shard {k}/{n}: {n} shards for a grid of {}: each shard needs a design, so use at most {} shards",
             super::plural(plan.grid.len() as u64, "design"),
             plan.grid.len()
         ))

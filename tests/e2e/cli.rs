@@ -737,9 +737,9 @@ fn flags_that_would_do_nothing_or_the_wrong_thing_are_refused() {
             "--out",
             "s.csv",
             "--shard",
-            "3/3",
+            "1/3",
         ],
-        "--shard 3/3: shard 3 of 3 would be empty: the grid has 2 designs, so use at most 2 shards",
+        "--shard 1/3: 3 shards for a grid of 2 designs: each shard needs a design, so use at most 2 shards",
     );
     assert!(!dir.path().join("s.csv").exists());
     assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 0);
