@@ -444,6 +444,24 @@ impl Interface {
         let passage = self.arc / slip.abs().max(1e-300);
         p * (self.wall + self.flash * passage.min(self.diffusion_time).sqrt())
     }
+
+    /// d/dt of [`Interface::rise`], K/s, for slip heat `p` changing at `p_rate` (W/s) and slip
+    /// `slip` at `slip_rate` (rad/s²): with q = min(arc/|Δω|, δ²/α),
+    /// d/dt [P·(wall + flash·√q)] = P'·(wall + flash·√q) + P·flash·q'/(2√q), and
+    /// q' = −arc·|Δω|'/Δω² while the passage is the shorter (0 once the wall's time is).
+    pub fn rise_rate(&self, p: f64, p_rate: f64, slip: f64, slip_rate: f64) -> f64 {
+        if p <= 0.0 {
+            return 0.0;
+        }
+        let speed = slip.abs().max(1e-300);
+        let passage = self.arc / speed;
+        if passage >= self.diffusion_time {
+            return p_rate * (self.wall + self.flash * self.diffusion_time.sqrt());
+        }
+        let root = passage.sqrt();
+        let passage_rate = -self.arc * slip.signum() * slip_rate / (speed * speed);
+        p_rate * (self.wall + self.flash * root) + p * self.flash * passage_rate / (2.0 * root)
+    }
 }
 
 /// The nodes' rates at an instant.
@@ -479,6 +497,17 @@ impl Nodes {
     /// and slip speed `slip` (rad/s): the drum's rubbing surface, T_d + [`Interface::rise`].
     pub fn interface_temperature(&self, td: f64, p: f64, slip: f64) -> f64 {
         td + self.interface.rise(p, slip)
+    }
+
+    /// d/dt of [`Nodes::interface_temperature`], K/s, from the drum's heating rate and the
+    /// rates of the slip heat and the slip (see [`Interface::rise_rate`]).
+    pub fn interface_rate(
+        &self,
+        td_rate: f64,
+        (p, p_rate): (f64, f64),
+        (slip, slip_rate): (f64, f64),
+    ) -> f64 {
+        td_rate + self.interface.rise_rate(p, p_rate, slip, slip_rate)
     }
 
     /// The dynamic μ of `table` read at the friction interface while slipping at `slip`
@@ -971,6 +1000,33 @@ mod tests {
             nodes.interface_temperature(400.0, 5000.0, slip),
             400.0 + rise
         );
+    }
+
+    /// The rise's rate against a central difference of the rise along straight-line p(t) and
+    /// Δω(t), on both sides of the wall's diffusion time (a passage of (π/3)/Δω is 0.48 s at
+    /// Δω = 2.18 rad/s) and with the slip negative; no heat, no rate.
+    #[test]
+    fn the_interface_rise_rate_is_the_rise_differentiated() {
+        let c = clutch();
+        let nodes = Nodes::new(&ThermalParams::default(), &c);
+        let i = &nodes.interface;
+        for (p, dp, w, dw) in [
+            (5000.0, -2.0e4, 69.0, -40.0),
+            (800.0, 3.0e3, 12.0, 25.0),
+            (300.0, -50.0, -20.0, 8.0),
+            (100.0, 40.0, 1.0, 0.3),
+        ] {
+            let at = |t: f64| i.rise(p + dp * t, w + dw * t);
+            let h = 1e-6;
+            let numeric = (at(h) - at(-h)) / (2.0 * h);
+            let rate = i.rise_rate(p, dp, w, dw);
+            assert!(
+                (rate - numeric).abs() <= 1e-6 * numeric.abs().max(1.0),
+                "p {p} W, Δω {w} rad/s: {rate} K/s, numerically {numeric}"
+            );
+        }
+        assert_eq!(i.rise_rate(0.0, 1e3, 50.0, 10.0), 0.0);
+        assert_eq!(nodes.interface_rate(2.5, (0.0, 1e3), (50.0, 1.0)), 2.5);
     }
 
     /// The default nodes, and a lining whose μ falls linearly from 0.45/0.4 (static/dynamic)

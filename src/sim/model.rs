@@ -306,6 +306,15 @@ impl<'a> Model<'a> {
         })
     }
 
+    /// d/dt of [`Model::interface_temperature`], K/s, at state `y` with derivative `f`, slip
+    /// heat `p` (W) and its rate `p_rate` (W/s). Without thermal nodes, NaN.
+    pub fn interface_rate(&self, y: &State, f: &State, p: f64, p_rate: f64) -> f64 {
+        self.heat.as_ref().map_or(f64::NAN, |h| {
+            let slip = (y[st::OMEGA1] - y[st::OMEGA2], f[st::OMEGA1] - f[st::OMEGA2]);
+            h.interface_rate(f[st::DRUM_T], (p, p_rate), slip)
+        })
+    }
+
     pub fn dynamics(&self, ctx: &Ctx, t: f64, y: &State) -> Dynamics {
         let r = self.rider(ctx, t, y);
         self.dynamics_with(ctx, t, y, r.as_ref())

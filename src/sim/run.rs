@@ -268,12 +268,23 @@ const PEAK_NODES: [usize; 2] = [st::DRUM_T, st::LINING_T];
 /// iterations, to 3e-13 of the interval whatever its size (`g` is a step's dense output, cheap
 /// to evaluate).
 pub(super) fn interior_max(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    golden_max(g, a, b, 60)
+}
+
+/// The friction interface's maximum in a step: 30 golden-section iterations, to 5.5e-7 of the
+/// step, where a peak's curvature leaves less than 1e-9 K (each evaluation asks the model for
+/// the clutch torque, so half the node search's count).
+fn interface_max(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    golden_max(g, a, b, 30)
+}
+
+fn golden_max(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> f64 {
     const INV_PHI: f64 = 0.618_033_988_749_894_9;
     let (mut lo, mut hi) = (a, b);
     let mut x1 = hi - INV_PHI * (hi - lo);
     let mut x2 = lo + INV_PHI * (hi - lo);
     let (mut g1, mut g2) = (g(x1), g(x2));
-    for _ in 0..60 {
+    for _ in 0..iterations {
         if g1 < g2 {
             lo = x1;
             x1 = x2;
@@ -289,6 +300,39 @@ pub(super) fn interior_max(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
         }
     }
     g1.max(g2)
+}
+
+/// The largest value on s ∈ [0, 1] of the cubic with values `v0`, `v1` and slopes (per unit
+/// s) `s0`, `s1` at its ends: where its derivative's quadratic has a root inside, or an end.
+fn hermite_max(v0: f64, v1: f64, s0: f64, s1: f64) -> f64 {
+    let at = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * v0
+            + (s3 - 2.0 * s2 + s) * s0
+            + (-2.0 * s3 + 3.0 * s2) * v1
+            + (s3 - s2) * s1
+    };
+    // H'(s) = a·s² + b·s + s0.
+    let a = 6.0 * (v0 - v1) + 3.0 * (s0 + s1);
+    let b = 6.0 * (v1 - v0) - 4.0 * s0 - 2.0 * s1;
+    let mut best = v0.max(v1);
+    let roots = if a.abs() < 1e-300 {
+        [-s0 / b, f64::NAN]
+    } else {
+        let disc = b * b - 4.0 * a * s0;
+        if disc < 0.0 {
+            [f64::NAN; 2]
+        } else {
+            let r = disc.sqrt();
+            [(-b + r) / (2.0 * a), (-b - r) / (2.0 * a)]
+        }
+    };
+    for s in roots {
+        if s > 0.0 && s < 1.0 {
+            best = best.max(at(s));
+        }
+    }
+    best
 }
 
 /// The temperature at which a run stops: 1500 °C, K.
@@ -691,9 +735,11 @@ impl Run<'_> {
             }
             .into());
         }
-        // A thermal node that turns from warming to cooling within the step peaks inside it.
+        // A thermal node that turns from warming to cooling within the step peaks inside it;
+        // so may the friction interface, above the peaks so far.
         let heat = self.model.heat.is_some();
-        let turns = PEAK_NODES.map(|i| heat && lp.f0[i] > 0.0 && step.f1[i] <= 0.0);
+        let [drum, shoe] = PEAK_NODES.map(|i| heat && lp.f0[i] > 0.0 && step.f1[i] <= 0.0);
+        let turns = [drum, shoe, heat && self.interface_may_peak(&lp.f0, &step)];
         // The dense output only where something reads inside the step: a guard at or below
         // zero at its end (a crossing to locate), a node's peak, the frames, the solver trace.
         if self.frames.is_some() || lp.tracing || crosses || turns.contains(&true) {
@@ -793,7 +839,7 @@ impl Run<'_> {
         &mut self,
         ctx: &Ctx,
         step: &Step<{ st::N }>,
-        turns: &[bool; 2],
+        turns: &[bool; 3],
     ) -> Result<(), SimError> {
         check_invariants(&self.y, step, ctx.backward)?;
         let dt = step.t1() - step.t0;
@@ -835,17 +881,21 @@ impl Run<'_> {
     }
 
     /// The peaks at a step's end. The interface needs the slip heat there: a whole step's
-    /// end derivative has it; a step cut at an event asks the model.
-    fn track_peaks(&mut self, ctx: &Ctx, step: &Step<{ st::N }>, turns: &[bool; 2]) {
+    /// end derivative has it; a step cut at an event asks the model. Where a node or the
+    /// interface turns within the step (`turns`: drum, shoes, interface), its maximum on the
+    /// dense output; the drum's bounds the interface's too (the interface is never cooler).
+    fn track_peaks(&mut self, ctx: &Ctx, step: &Step<{ st::N }>, turns: &[bool; 3]) {
         if self.model.heat.is_some() {
+            let m = &self.model;
+            let slip_heat =
+                |t: f64, y: &State| m.dynamics(ctx, t, y).tau_c * (y[st::OMEGA1] - y[st::OMEGA2]);
             let y = &step.y1;
             let p = if step.t1() == step.t0 + step.h {
                 step.f1[st::CLUTCH_HEAT]
             } else {
-                self.model.dynamics(ctx, step.t1(), y).tau_c * (y[st::OMEGA1] - y[st::OMEGA2])
+                slip_heat(step.t1(), y)
             };
-            let ti = self.model.interface_temperature(y, p);
-            // A node that turned within the step: its maximum on the dense output.
+            let ti = m.interface_temperature(y, p);
             let [drum, shoe] = [0, 1].map(|k| {
                 let i = PEAK_NODES[k];
                 if turns[k] {
@@ -854,12 +904,54 @@ impl Run<'_> {
                     f64::NEG_INFINITY
                 }
             });
+            let interface = if turns[2] {
+                let at = |t: f64| {
+                    let y = step.at(t);
+                    m.interface_temperature(&y, slip_heat(t, &y))
+                };
+                interface_max(at, step.t0, step.t1())
+            } else {
+                f64::NEG_INFINITY
+            };
             for peaks in [&mut self.peaks, &mut self.lap.peaks] {
                 peaks.0 = peaks.0.max(y[st::DRUM_T]).max(drum);
                 peaks.1 = peaks.1.max(y[st::LINING_T]).max(shoe);
-                peaks.2 = peaks.2.max(ti);
+                peaks.2 = peaks.2.max(ti).max(drum).max(interface);
             }
         }
+    }
+
+    /// Whether the friction interface may peak inside `step` (from the current state, whose
+    /// derivative is `f0`) above the lower of the run's and the lap's peaks. Its rate at both
+    /// ends ([`Model::interface_rate`], with the slip heat's rate from the cubic through the
+    /// clutch heat and its rate at the two ends) must turn from rising to falling, and the
+    /// cubic of the interface through its ends' values and rates must come within its own
+    /// rise over the higher end of the peak kept (a margin as large as the estimate).
+    fn interface_may_peak(&self, f0: &State, step: &Step<{ st::N }>) -> bool {
+        let (p0, p1) = (f0[st::CLUTCH_HEAT], step.f1[st::CLUTCH_HEAT]);
+        if p0 <= 0.0 && p1 <= 0.0 {
+            // No slip heat at either end: the interface is the drum there.
+            return false;
+        }
+        let h = step.h;
+        let dq = (step.y1[st::CLUTCH_HEAT] - self.y[st::CLUTCH_HEAT]) / h;
+        let rate0 = (6.0 * dq - 4.0 * p0 - 2.0 * p1) / h;
+        let rate1 = (-6.0 * dq + 2.0 * p0 + 4.0 * p1) / h;
+        let m = &self.model;
+        let (v0, v1) = (
+            m.interface_temperature(&self.y, p0),
+            m.interface_temperature(&step.y1, p1),
+        );
+        let (s0, s1) = (
+            h * m.interface_rate(&self.y, f0, p0, rate0),
+            h * m.interface_rate(&step.y1, &step.f1, p1, rate1),
+        );
+        if !(s0 > 0.0 && s1 < 0.0) {
+            return false;
+        }
+        let top = hermite_max(v0, v1, s0, s1);
+        let kept = self.peaks.2.min(self.lap.peaks.2);
+        top + (top - v0.max(v1)) > kept
     }
 
     /// The earliest located crossing of an armed guard within `step`, if any; roots at the
@@ -1244,6 +1336,19 @@ mod tests {
     /// Breakpoints sorted, cut at the run's end, and those within 1e-9 (relative, at least
     /// 1e-9 s) of the one before kept once: 2 and 2 + 1e-13 are one, 500 and 500 + 2e-7 are one
     /// (4e-10 relative), 3 and 3 + 1e-8 are two.
+    /// The cubic's maximum by hand: 1 + 4s − 4s² (values 1 and 1, slopes 4 and −4; no cubic
+    /// term) peaks at s = ½ with 2; −2s³ + s² + s (values 0 and 0, slopes 1 and −3) where
+    /// −6s² + 2s + 1 = 0, s = (1 + √7)/6; a cubic that only rises has its end.
+    #[test]
+    fn the_cubics_maximum_is_its_derivatives_root_or_an_end() {
+        assert!((hermite_max(1.0, 1.0, 4.0, -4.0) - 2.0).abs() < 1e-15);
+        let s = (1.0 + 7f64.sqrt()) / 6.0;
+        let want = -2.0 * s * s * s + s * s + s;
+        assert!((hermite_max(0.0, 0.0, 1.0, -3.0) - want).abs() < 1e-15);
+        assert_eq!(hermite_max(0.0, 1.0, 1.0, 1.0), 1.0);
+        assert_eq!(hermite_max(2.0, 1.0, -1.0, -1.0), 2.0);
+    }
+
     #[test]
     fn breakpoints_within_rounding_are_one() {
         let b = vec![

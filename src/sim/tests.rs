@@ -1675,6 +1675,53 @@ fn the_default_ride_matches_a_tight_reference() {
     }
 }
 
+/// The summary's peaks are at least every frame's temperature, and within 0.01 K of the
+/// highest frame (frames every 10 ms, 0.5 ms around events: a peak's curvature puts the true
+/// maximum at most a few mK above them). The interface's peak lies inside a step while the
+/// clutch slips; read only at the steps' ends it was 26 mK low on scooter B's launch and 21 mK
+/// on the second design here.
+#[test]
+fn the_peaks_are_the_frames_highest_or_a_little_above() {
+    for sets in [
+        vec![],
+        vec![
+            "gearbox.configuration=B",
+            "clutch.spring_preload_n=93.467",
+            "clutch.shoe_mass_kg=0.13597",
+        ],
+        vec![
+            "gearbox.configuration=A",
+            "clutch.spring_preload_n=313.3",
+            "clutch.shoe_mass_kg=0.0809",
+            "clutch.geo_scale=0.975",
+        ],
+    ] {
+        let s = with_sets("scooter_config_b.toml", &sets);
+        let (r, sink) = recorded(&s);
+        let th = r.thermal.expect("thermal");
+        let highest = |of: fn(&ThermalFrame) -> f64| {
+            sink.frames
+                .iter()
+                .filter_map(|f| f.thermal.as_ref().map(of))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        for (what, peak, frames) in [
+            ("drum", th.drum_peak, highest(|t| t.drum_temperature)),
+            ("shoes", th.shoe_peak, highest(|t| t.lining_temperature)),
+            (
+                "interface",
+                th.interface_peak,
+                highest(|t| t.interface_temperature),
+            ),
+        ] {
+            assert!(
+                peak >= frames - 1e-9 && peak <= frames + 0.01,
+                "{sets:?}: the {what}'s peak {peak} K, the frames' highest {frames} K"
+            );
+        }
+    }
+}
+
 /// The peak search on a step's dense output ends after its fixed iterations on any interval,
 /// also one narrower than the floating-point spacing of its times (a tolerance on the width
 /// once looped for ever at t = 400 s), and finds the maximum of a parabola.
