@@ -1251,6 +1251,16 @@ mod tests {
         assert_eq!(c, Some(Some(((s_a, g(s_a)), (s_b, g(s_b))))));
     }
 
+    /// The halving reaches 2^-44 of the step (40 halvings from the first sample, 1/16): an
+    /// excursion g(s) = s·(2^-43 − s) is found between 2^-44 and 2^-43.
+    #[test]
+    fn the_halving_reaches_an_excursion_of_two_to_the_minus_43() {
+        let w = 2f64.powi(-43);
+        let g = |s: f64| s * (w - s);
+        let c = crossing(0.0, g(1.0), g).map(bracket);
+        assert_eq!(c, Some(Some(((0.5 * w, g(0.5 * w)), (w, g(w))))));
+    }
+
     /// With no sample above zero, a guard that falls from zero crossed at the step's start; one
     /// that stays at zero does not cross.
     #[test]
@@ -1270,7 +1280,16 @@ mod tests {
                 let e = check_invariants(&y0, &at(i, w), backward).expect_err("wrong way");
                 assert!(matches!(e, SimError::Invariant { t: 1.5, .. }), "{e:?}");
             }
-            for (w, backward) in [(-5e-7, false), (5e-7, true), (1e-3, false), (-1e-3, true)] {
+            // The floor itself is rounding still.
+            let floor = SPEED_FLOOR_RAD_S;
+            for (w, backward) in [
+                (-5e-7, false),
+                (5e-7, true),
+                (-floor, false),
+                (floor, true),
+                (1e-3, false),
+                (-1e-3, true),
+            ] {
                 check_invariants(&y0, &at(i, w), backward)
                     .expect("within the floor, or the right way");
             }

@@ -1722,6 +1722,22 @@ fn the_peaks_are_the_frames_highest_or_a_little_above() {
     }
 }
 
+/// The step limit counts attempts, rejected ones too: the paper scene in A takes 66 steps
+/// and rejects 20, so a limit of 75 stops it (at the 76th attempt or just after) and 86 does not.
+#[test]
+fn the_step_limit_counts_the_rejected_attempts() {
+    let mut s = scene("paper_config_a.toml");
+    let r = run(&s);
+    assert_eq!((r.steps, r.rejected_steps), (66, 20));
+    s.sim.max_steps = 75;
+    match simulate(&s.system, &s.sim, &mut NullSink) {
+        Err(SimError::StepLimit { steps, .. }) => assert!((76..=86).contains(&steps), "{steps}"),
+        other => panic!("a limit of 75 attempts must stop 86: {other:?}"),
+    }
+    s.sim.max_steps = 86;
+    simulate(&s.system, &s.sim, &mut NullSink).expect("86 attempts are allowed");
+}
+
 /// The peak search on a step's dense output ends after its fixed iterations on any interval,
 /// also one narrower than the floating-point spacing of its times (a tolerance on the width
 /// once looped for ever at t = 400 s), and finds the maximum of a parabola.
@@ -2842,7 +2858,8 @@ fn the_riders_guards_are_the_commands_distances_to_its_limits() {
 }
 
 /// After a change of context the rider's pedal follows the command's sign (braking where
-/// u < 0), except right after the pedal's own guard fired, whose value sits at zero.
+/// u < 0), except right after the pedal's own guard fired, whose value sits at zero; and its
+/// saturation follows the command's value.
 #[test]
 fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
     use super::guards::Guard;
@@ -2866,6 +2883,26 @@ fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
         Some(Guard::Rider(RiderGuard::Pedal)),
     );
     assert!(!after_pedal.rider.braking, "{:?}", after_pedal.rider);
+    // The saturation follows the command's value too: −1 at or below −1, +1 at or above 1,
+    // free between (at rest with 100 m of error integrated, u is k_i·100 m ≈ 10).
+    let mut seen = [false; 3];
+    for (v, integral) in [(20.0, 0.0), (0.5, 0.0), (0.05, 0.0), (0.0, 100.0)] {
+        let mut y = riding_at(&m, v);
+        y[super::state::ERROR_INTEGRAL] = integral;
+        let u = m.rider(&ctx, 0.0, &y).expect("a rider").unsaturated;
+        let want = if u >= 1.0 {
+            1
+        } else if u <= -1.0 {
+            -1
+        } else {
+            0
+        };
+        let mut derived = ctx;
+        m.derive_rider(&mut derived, 0.0, &y, None);
+        assert_eq!(derived.rider.saturated, want, "v {v} m/s: u = {u}");
+        seen[(want + 1) as usize] = true;
+    }
+    assert_eq!(seen, [true; 3], "each side and between");
 }
 
 /// A lock-up due with both shafts at rest is no slip turned round (the speeds match, at
