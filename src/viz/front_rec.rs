@@ -35,10 +35,16 @@ pub struct FrontData {
     pub hypervolume: Vec<(usize, f64)>,
 }
 
-const W: f32 = 100.0;
-const H: f32 = 70.0;
+/// The drawing of a scatter, width × height in its own units: the objectives and the
+/// parameters fill a panel about as tall as wide.
+const PLOT: [f32; 2] = [100.0, 70.0];
+/// The convergence curve's drawing: its panel is three times as wide as tall, and a drawing of
+/// that shape fills it, so the tick labels (a fixed size on screen) stay clear of each other.
+const CURVE: [f32; 2] = [180.0, 55.0];
 
-/// A scatter of (x, y) points into a W × H drawing under `base`, with axes and tick labels.
+/// A scatter of (x, y) points into a `size` (width × height) drawing under `base`, with axes
+/// and tick labels.
+#[allow(clippy::too_many_arguments)]
 fn scatter(
     rec: &RecordingStream,
     base: &str,
@@ -47,6 +53,7 @@ fn scatter(
     groups: &[(&str, Vec<usize>, Color, f32)],
     label: Option<(usize, String)>,
     clip: bool,
+    [w, h]: [f32; 2],
 ) -> anyhow::Result<()> {
     let finite: Vec<&[f64; 2]> = points
         .iter()
@@ -78,8 +85,8 @@ fn scatter(
     let span = [0, 1].map(|k| (hi[k] - lo[k]).max(hi[k].abs().max(1.0) * 1e-9));
     let at = |p: &[f64; 2]| {
         [
-            ((p[0] - lo[0]) / span[0]) as f32 * W,
-            (1.0 - (p[1] - lo[1]) / span[1]) as f32 * H,
+            ((p[0] - lo[0]) / span[0]) as f32 * w,
+            (1.0 - (p[1] - lo[1]) / span[1]) as f32 * h,
         ]
     };
     for (name, idx, color, radius) in groups {
@@ -108,22 +115,23 @@ fn scatter(
                 .with_colors([Color::from(palette::LOAD)]),
         )?;
     }
-    let mut axes = vec![vec![[0.0, H], [W, H]], vec![[0.0, 0.0], [0.0, H]]];
+    let mut axes = vec![vec![[0.0, h], [w, h]], vec![[0.0, 0.0], [0.0, h]]];
     let (mut pos, mut labels) = (Vec::new(), Vec::new());
     for k in 0..=4 {
         let f = k as f64 / 4.0;
-        let x = f as f32 * W;
-        axes.push(vec![[x, H], [x, H + 1.5]]);
-        pos.push([x, H + 4.0]);
+        let x = f as f32 * w;
+        axes.push(vec![[x, h], [x, h + 1.5]]);
+        pos.push([x, h + 4.0]);
         labels.push(fmt_num(round3(lo[0] + span[0] * f)));
-        let y = (1.0 - f) as f32 * H;
+        let y = (1.0 - f) as f32 * h;
         axes.push(vec![[0.0, y], [-1.5, y]]);
         pos.push([-9.0, y]);
         labels.push(fmt_num(round3(lo[1] + span[1] * f)));
     }
-    pos.push([W / 2.0, H + 9.0]);
+    pos.push([w / 2.0, h + 9.0]);
     labels.push(format!("{} →", names[0]));
-    pos.push([0.0, -5.0]);
+    // The y axis's name well above its top tick, whose label sits level with the axis's end.
+    pos.push([0.0, -8.0]);
     labels.push(format!("↑ {}", names[1]));
     super::output::Axes2D {
         lines: axes,
@@ -196,6 +204,7 @@ fn log_all(rec: &RecordingStream, d: &FrontData, knee_run: Option<KneeRun>) -> a
             &groups,
             knee_label.clone(),
             true,
+            PLOT,
         )?;
         views.push(
             Spatial2DView::new("Objectives: front blue, knee yellow, others grey")
@@ -213,6 +222,7 @@ fn log_all(rec: &RecordingStream, d: &FrontData, knee_run: Option<KneeRun>) -> a
             &groups,
             knee_label,
             true,
+            PLOT,
         )?;
         views.push(
             Spatial2DView::new("Parameters: infeasible vermillion")
@@ -241,6 +251,7 @@ fn log_all(rec: &RecordingStream, d: &FrontData, knee_run: Option<KneeRun>) -> a
             )],
             None,
             false,
+            CURVE,
         )?;
     }
     log_about(rec, d, &knee_text)?;
