@@ -338,6 +338,9 @@ impl Logger {
     }
 }
 
+/// How often a paced logger shows what it has buffered: a 30 Hz display's frame.
+const DISPLAY_FRAME: std::time::Duration = std::time::Duration::from_millis(33);
+
 /// Runs the logger on the receiving end of the simulation channel until it closes.
 ///
 /// With `realtime = Some(factor)` each frame waits until `factor` × the wall time since the
@@ -355,15 +358,23 @@ pub fn drain(
 ) -> anyhow::Result<Logger> {
     let start = std::time::Instant::now();
     let mut first_t: Option<f64> = None;
+    let mut flushed = start;
     for msg in rx {
         match msg {
             SimMessage::Frame(f) => {
                 if let Some(factor) = realtime {
                     let t0 = *first_t.get_or_insert(f.t);
                     let due = std::time::Duration::from_secs_f64(((f.t - t0) / factor).max(0.0));
-                    if due > start.elapsed() {
-                        // Paced: what is buffered is shown before the wait, not after it.
+                    // Paced: what is buffered is shown before a wait, not after it, but at
+                    // most a display frame's worth at a time. Sent frame by frame the rows
+                    // cost about 0.8 ms each (2.3 s on the paper scene's 2850 frames, which
+                    // `--realtime 8` should show in 2 s).
+                    let wait = due.saturating_sub(start.elapsed());
+                    if !wait.is_zero()
+                        && (wait >= DISPLAY_FRAME || flushed.elapsed() >= DISPLAY_FRAME)
+                    {
                         logger.flush_rows().context("logging a frame")?;
+                        flushed = std::time::Instant::now();
                     }
                     while let Some(wait) = due.checked_sub(start.elapsed()) {
                         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
