@@ -450,7 +450,8 @@ impl Interface {
     /// d/dt [P·(wall + flash·√q)] = P'·(wall + flash·√q) + P·flash·q'/(2√q), and
     /// q' = −arc·|Δω|'/Δω² while the passage is the shorter (0 once the wall's time is).
     pub fn rise_rate(&self, p: f64, p_rate: f64, slip: f64, slip_rate: f64) -> f64 {
-        if p <= 0.0 {
+        // From no heat the rise grows only as the heat does (the right-hand rate).
+        if p < 0.0 || (p == 0.0 && p_rate <= 0.0) {
             return 0.0;
         }
         let speed = slip.abs().max(1e-300);
@@ -1004,7 +1005,7 @@ mod tests {
 
     /// The rise's rate against a central difference of the rise along straight-line p(t) and
     /// Δω(t), on both sides of the wall's diffusion time (a passage of (π/3)/Δω is 0.48 s at
-    /// Δω = 2.18 rad/s) and with the slip negative; no heat, no rate.
+    /// Δω = 2.18 rad/s) and with the slip negative; from no heat, the heat's own rate.
     #[test]
     fn the_interface_rise_rate_is_the_rise_differentiated() {
         let c = clutch();
@@ -1025,8 +1026,13 @@ mod tests {
                 "p {p} W, Δω {w} rad/s: {rate} K/s, numerically {numeric}"
             );
         }
-        assert_eq!(i.rise_rate(0.0, 1e3, 50.0, 10.0), 0.0);
-        assert_eq!(nodes.interface_rate(2.5, (0.0, 1e3), (50.0, 1.0)), 2.5);
+        // From no heat: the rise grows with the heat (the rise is linear in it), or not at all.
+        assert_eq!(i.rise_rate(0.0, -1e3, 50.0, 10.0), 0.0);
+        let from_zero = nodes.interface_rate(2.5, (0.0, 1e3), (50.0, 1.0));
+        assert!(
+            (from_zero - (2.5 + i.rise(1e3, 50.0))).abs() < 1e-12,
+            "{from_zero}"
+        );
     }
 
     /// The default nodes, and a lining whose μ falls linearly from 0.45/0.4 (static/dynamic)

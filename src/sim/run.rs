@@ -57,6 +57,7 @@ pub fn simulate(
         });
     }
     let model = Model::new(sys, opts.tolerances.max_step);
+    let peaks = peaks_at(&model.initial_state());
     let mut run = Run {
         ctx: model.initial_ctx(),
         y: model.initial_state(),
@@ -72,11 +73,14 @@ pub fn simulate(
         slip_time: 0.0,
         roll_back_time: 0.0,
         max_error: 0.0,
-        peaks: (0.0, 0.0, 0.0),
+        peaks,
         shift_heat_from: None,
         shifts: ShiftTracker::default(),
         lap_ends: Vec::new(),
-        lap: Lap::default(),
+        lap: Lap {
+            peaks,
+            ..Lap::default()
+        },
         laps: Vec::new(),
     };
     run.lap_ends = run.model.cycle().map_or_else(Vec::new, |c| c.lap_ends());
@@ -261,6 +265,29 @@ pub(super) fn hides_a_reversal(q0: f64, q1: f64, h: f64) -> bool {
     heat_fell(q0, q1) && h > 1e-9
 }
 
+/// The peaks counted from a run's or a lap's start: the drum's and the shoes' temperatures
+/// there, and the drum's for the interface (as at a lap's end), so a run that starts warm and
+/// only cools peaks at its start.
+fn peaks_at(y: &State) -> (f64, f64, f64) {
+    (y[st::DRUM_T], y[st::LINING_T], y[st::DRUM_T])
+}
+
+/// Which peaks may lie inside a step, so that [`Run::track_peaks`] searches its dense output
+/// for them: a node whose rate turns from positive to not, the interface where
+/// [`Run::interface_may_peak`] says so.
+#[derive(Debug, Clone, Copy)]
+struct Turns {
+    drum: bool,
+    shoes: bool,
+    interface: bool,
+}
+
+impl Turns {
+    fn any(self) -> bool {
+        self.drum || self.shoes || self.interface
+    }
+}
+
 /// The thermal nodes whose peaks are located inside steps: drum, shoes.
 const PEAK_NODES: [usize; 2] = [st::DRUM_T, st::LINING_T];
 
@@ -312,20 +339,17 @@ fn hermite_max(v0: f64, v1: f64, s0: f64, s1: f64) -> f64 {
             + (-2.0 * s3 + 3.0 * s2) * v1
             + (s3 - s2) * s1
     };
-    // H'(s) = a·s² + b·s + s0.
+    // H'(s) = a·s² + b·s + s0, its roots q/a and s0/q with q = −(b + sign(b)·√disc)/2: no
+    // cancellation where a is small against b (a peak nearly symmetric about the middle).
     let a = 6.0 * (v0 - v1) + 3.0 * (s0 + s1);
     let b = 6.0 * (v1 - v0) - 4.0 * s0 - 2.0 * s1;
+    let disc = b * b - 4.0 * a * s0;
     let mut best = v0.max(v1);
-    let roots = if a.abs() < 1e-300 {
-        [-s0 / b, f64::NAN]
+    let roots = if disc < 0.0 {
+        [f64::NAN; 2]
     } else {
-        let disc = b * b - 4.0 * a * s0;
-        if disc < 0.0 {
-            [f64::NAN; 2]
-        } else {
-            let r = disc.sqrt();
-            [(-b + r) / (2.0 * a), (-b - r) / (2.0 * a)]
-        }
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        [q / a, s0 / q]
     };
     for s in roots {
         if s > 0.0 && s < 1.0 {
@@ -438,7 +462,7 @@ impl Run<'_> {
             heat: y[st::CLUTCH_HEAT],
             slip_time: self.slip_time,
             theta2: y[st::THETA2],
-            peaks: (0.0, 0.0, 0.0),
+            peaks: peaks_at(y),
         };
     }
 
@@ -738,11 +762,15 @@ impl Run<'_> {
         // A thermal node that turns from warming to cooling within the step peaks inside it;
         // so may the friction interface, above the peaks so far.
         let heat = self.model.heat.is_some();
-        let [drum, shoe] = PEAK_NODES.map(|i| heat && lp.f0[i] > 0.0 && step.f1[i] <= 0.0);
-        let turns = [drum, shoe, heat && self.interface_may_peak(&lp.f0, &step)];
+        let [drum, shoes] = PEAK_NODES.map(|i| heat && lp.f0[i] > 0.0 && step.f1[i] <= 0.0);
+        let turns = Turns {
+            drum,
+            shoes,
+            interface: heat && self.interface_may_peak(&lp.f0, &step),
+        };
         // The dense output only where something reads inside the step: a guard at or below
-        // zero at its end (a crossing to locate), a node's peak, the frames, the solver trace.
-        if self.frames.is_some() || lp.tracing || crosses || turns.contains(&true) {
+        // zero at its end (a crossing to locate), a peak, the frames, the solver trace.
+        if self.frames.is_some() || lp.tracing || crosses || turns.any() {
             lp.stepper.dense(&mut f, &mut step);
         }
         let g_start = lp.g0;
@@ -839,7 +867,7 @@ impl Run<'_> {
         &mut self,
         ctx: &Ctx,
         step: &Step<{ st::N }>,
-        turns: &[bool; 3],
+        turns: &Turns,
     ) -> Result<(), SimError> {
         check_invariants(&self.y, step, ctx.backward)?;
         let dt = step.t1() - step.t0;
@@ -882,9 +910,9 @@ impl Run<'_> {
 
     /// The peaks at a step's end. The interface needs the slip heat there: a whole step's
     /// end derivative has it; a step cut at an event asks the model. Where a node or the
-    /// interface turns within the step (`turns`: drum, shoes, interface), its maximum on the
+    /// interface turns within the step (`turns`), its maximum on the
     /// dense output; the drum's bounds the interface's too (the interface is never cooler).
-    fn track_peaks(&mut self, ctx: &Ctx, step: &Step<{ st::N }>, turns: &[bool; 3]) {
+    fn track_peaks(&mut self, ctx: &Ctx, step: &Step<{ st::N }>, turns: &Turns) {
         if self.model.heat.is_some() {
             let m = &self.model;
             let slip_heat =
@@ -896,15 +924,16 @@ impl Run<'_> {
                 slip_heat(step.t1(), y)
             };
             let ti = m.interface_temperature(y, p);
-            let [drum, shoe] = [0, 1].map(|k| {
-                let i = PEAK_NODES[k];
-                if turns[k] {
+            let node_max = |turned: bool, i: usize| {
+                if turned {
                     interior_max(|t| step.component_at(i, t), step.t0, step.t1())
                 } else {
                     f64::NEG_INFINITY
                 }
-            });
-            let interface = if turns[2] {
+            };
+            let drum = node_max(turns.drum, st::DRUM_T);
+            let shoe = node_max(turns.shoes, st::LINING_T);
+            let interface = if turns.interface {
                 let at = |t: f64| {
                     let y = step.at(t);
                     m.interface_temperature(&y, slip_heat(t, &y))
@@ -935,23 +964,24 @@ impl Run<'_> {
         }
         let h = step.h;
         let dq = (step.y1[st::CLUTCH_HEAT] - self.y[st::CLUTCH_HEAT]) / h;
-        let rate0 = (6.0 * dq - 4.0 * p0 - 2.0 * p1) / h;
-        let rate1 = (-6.0 * dq + 2.0 * p0 + 4.0 * p1) / h;
+        let p_rate0 = (6.0 * dq - 4.0 * p0 - 2.0 * p1) / h;
+        let p_rate1 = (-6.0 * dq + 2.0 * p0 + 4.0 * p1) / h;
         let m = &self.model;
         let (v0, v1) = (
             m.interface_temperature(&self.y, p0),
             m.interface_temperature(&step.y1, p1),
         );
         let (s0, s1) = (
-            h * m.interface_rate(&self.y, f0, p0, rate0),
-            h * m.interface_rate(&step.y1, &step.f1, p1, rate1),
+            h * m.interface_rate(&self.y, f0, p0, p_rate0),
+            h * m.interface_rate(&step.y1, &step.f1, p1, p_rate1),
         );
         if !(s0 > 0.0 && s1 < 0.0) {
             return false;
         }
+        // The estimate's own rise above the higher end is its margin: top + (top − end).
         let top = hermite_max(v0, v1, s0, s1);
         let kept = self.peaks.2.min(self.lap.peaks.2);
-        top + (top - v0.max(v1)) > kept
+        2.0 * top - v0.max(v1) > kept
     }
 
     /// The earliest located crossing of an armed guard within `step`, if any; roots at the
@@ -1352,12 +1382,12 @@ mod tests {
         }
     }
 
-    /// Breakpoints sorted, cut at the run's end, and those within 1e-9 (relative, at least
-    /// 1e-9 s) of the one before kept once: 2 and 2 + 1e-13 are one, 500 and 500 + 2e-7 are one
-    /// (4e-10 relative), 3 and 3 + 1e-8 are two.
     /// The cubic's maximum by hand: 1 + 4s − 4s² (values 1 and 1, slopes 4 and −4; no cubic
     /// term) peaks at s = ½ with 2; −2s³ + s² + s (values 0 and 0, slopes 1 and −3) where
-    /// −6s² + 2s + 1 = 0, s = (1 + √7)/6; a cubic that only rises has its end.
+    /// −6s² + 2s + 1 = 0, s = (1 + √7)/6; a cubic that only rises has its end; s³ − 3s²/2 + s
+    /// (slopes 1 and 1, H' = 3s² − 3s + 1 > 0) has no turning point; 4s³ − 6s² + 1 turns at
+    /// s = 0 and 1 only (its end values). Near a symmetric peak (slopes ±1 to an ulp, where
+    /// H' = a·s² + b·s + 1 has a at rounding size) the rise is still ¼ of the slope.
     #[test]
     fn the_cubics_maximum_is_its_derivatives_root_or_an_end() {
         assert!((hermite_max(1.0, 1.0, 4.0, -4.0) - 2.0).abs() < 1e-15);
@@ -1366,8 +1396,15 @@ mod tests {
         assert!((hermite_max(0.0, 0.0, 1.0, -3.0) - want).abs() < 1e-15);
         assert_eq!(hermite_max(0.0, 1.0, 1.0, 1.0), 1.0);
         assert_eq!(hermite_max(2.0, 1.0, -1.0, -1.0), 2.0);
+        assert_eq!(hermite_max(0.0, 0.5, 1.0, 1.0), 0.5);
+        assert_eq!(hermite_max(1.0, -1.0, 0.0, 0.0), 1.0);
+        let near = hermite_max(400.0, 400.0, 1.0, -(1.0 + f64::EPSILON));
+        assert!((near - 400.25).abs() < 1e-12, "{near}");
     }
 
+    /// Breakpoints sorted, cut at the run's end, and those within 1e-9 (relative, at least
+    /// 1e-9 s) of the one before kept once: 2 and 2 + 1e-13 are one, 500 and 500 + 2e-7 are one
+    /// (4e-10 relative), 3 and 3 + 1e-8 are two.
     #[test]
     fn breakpoints_within_rounding_are_one() {
         let b = vec![

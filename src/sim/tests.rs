@@ -572,10 +572,25 @@ fn between_its_limits_a_cruise_keeps_the_state_it_was_reached_in() {
     let t = times_within(&r, LockUp, 55.0, 109.0);
     assert!(t.is_empty(), "lock-up at {t:?} s below the static limit");
     // B, from rest to a 46 km/h cruise: in first gear, the shoes dragging, until the trace slows.
-    let r = ride("0,0 2,0 22,46 82,46 102,0 110,0", b);
+    let csv = "time_s,speed_km_h\n0,0\n2,0\n22,46\n82,46\n102,0\n110,0\n";
+    let (s, _dir) = cycle_scene(csv, b);
+    let (r, sink) = recorded(&s);
     let t = times_within(&r, UpshiftStart, 0.0, 82.0);
     assert!(t.is_empty(), "upshift at {t:?} s");
-    assert!(r.cycle.as_ref().expect("a cycle").slip_time > 60.0);
+    let cruise: Vec<_> = sink
+        .frames
+        .iter()
+        .filter(|f| (23.0..=82.0).contains(&f.t))
+        .collect();
+    assert!(cruise.len() > 100, "{} frames", cruise.len());
+    for f in cruise {
+        assert!(
+            f.gear == Gear::First && f.shoe.on_drum,
+            "t {} s: {:?}",
+            f.t,
+            f.gear
+        );
+    }
     // B, from 62 km/h to the same cruise: locked all through.
     let r = ride("0,0 2,0 27,62 42,62 47,46 107,46 127,0 135,0", b);
     assert!(
@@ -1676,8 +1691,8 @@ fn the_default_ride_matches_a_tight_reference() {
 }
 
 /// The summary's peaks are at least every frame's temperature, and within 0.01 K of the
-/// highest frame (frames every 10 ms, 0.5 ms around events: a peak's curvature puts the true
-/// maximum at most a few mK above them). The interface's peak lies inside a step while the
+/// highest frame on these runs (frames every 10 ms, 0.5 ms around events; near a lock-up, where
+/// the flash falls as √|Δω|, a true peak can sit 40 mK above the frames). The interface's peak lies inside a step while the
 /// clutch slips; read only at the steps' ends it was 26 mK low on scooter B's launch and 21 mK
 /// on the second design here.
 #[test]
@@ -1720,6 +1735,57 @@ fn the_peaks_are_the_frames_highest_or_a_little_above() {
             );
         }
     }
+}
+
+/// A brisk launch to 45 km/h in 10 s, 20 s of cruise, 15 s to rest, 10 s stopped.
+const LAUNCHES: &str = "time_s,speed_km_h\n0,0\n5,0\n15,45\n35,45\n50,0\n60,0\n";
+
+/// Each lap's peaks are at least its frames' highest, and within 0.01 K of them: two laps of
+/// [`LAUNCHES`] in A started at 160 °C. The second lap heats above its start but stays below
+/// the first's peak, so its searches must compare with the lap's peak so far, not the run's.
+#[test]
+fn each_laps_peaks_are_its_frames_highest_or_a_little_above() {
+    let (s, _dir) = cycle_scene(
+        LAUNCHES,
+        "laps = 2\n[thermal]\ninitial_drum_c = 160\ninitial_shoe_c = 160\n",
+    );
+    let (r, sink) = recorded(&s);
+    let laps = &r.cycle.as_ref().expect("a cycle").laps;
+    assert_eq!(laps.len(), 2);
+    for (k, lap) in laps.iter().enumerate() {
+        let th = lap.temperatures.expect("thermal");
+        let highest = |of: fn(&ThermalFrame) -> f64| {
+            sink.frames
+                .iter()
+                .filter(|f| (lap.start..=lap.end).contains(&f.t))
+                .filter_map(|f| f.thermal.as_ref().map(of))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        for (what, peak, frames) in [
+            ("drum", th.drum_peak, highest(|t| t.drum_temperature)),
+            ("shoes", th.shoe_peak, highest(|t| t.lining_temperature)),
+            (
+                "interface",
+                th.interface_peak,
+                highest(|t| t.interface_temperature),
+            ),
+        ] {
+            assert!(
+                peak >= frames - 1e-9 && peak <= frames + 0.01,
+                "lap {k}: the {what}'s peak {peak} K, the frames' highest {frames} K"
+            );
+        }
+    }
+    let [first, second] = [0, 1].map(|k| laps[k].temperatures.expect("thermal"));
+    assert!(
+        second.interface_peak < first.interface_peak,
+        "{first:?} {second:?}"
+    );
+    // The second lap heats above its start (the first's end) and stays below the first.
+    assert!(
+        second.interface_peak > first.drum_end + 1.0,
+        "{first:?} {second:?}"
+    );
 }
 
 /// The step limit counts attempts, rejected ones too: the paper scene in A takes 66 steps

@@ -378,6 +378,8 @@ pub fn drain(
                     }
                     while let Some(wait) = due.checked_sub(start.elapsed()) {
                         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                            // A live viewer keeps what the run had shown before the cancel.
+                            logger.flush_rows().context("logging a frame")?;
                             return Ok(logger);
                         }
                         std::thread::sleep(wait.min(std::time::Duration::from_millis(50)));

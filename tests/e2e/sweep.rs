@@ -561,8 +561,9 @@ fn bad_params_and_columns_exit_2_and_write_nothing() {
 
 /// The shipped grid (`assets/source_grid.csv`, the networks' training data) is what the
 /// simulator gives now: a slice of it (two preloads, every mass, two scales, A and B, 232
-/// designs) swept again matches its rows byte for byte. A change of the physics that moves a
-/// figure must regenerate the grid and the models (README, "Shipped models").
+/// designs) swept again matches its rows, text fields exactly and numbers to 1e-9 (another
+/// platform's libm may round `exp` or `powf` an ulp the other way). A change of the physics
+/// that moves a figure must regenerate the grid and the models (README, "Shipped models").
 #[test]
 fn the_shipped_grid_is_what_the_sweep_gives_now() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -599,10 +600,19 @@ fn the_shipped_grid_is_what_the_sweep_gives_now() {
         let want = rows
             .get(&key(row))
             .unwrap_or_else(|| panic!("{} not in the grid", key(row)));
-        assert_eq!(
-            row, *want,
-            "regenerate assets/source_grid.csv and the models"
-        );
+        let (got, shipped_row): (Vec<_>, Vec<_>) =
+            (row.split(',').collect(), want.split(',').collect());
+        assert_eq!(got.len(), shipped_row.len());
+        for (a, b) in got.iter().zip(&shipped_row) {
+            let same = match (a.parse::<f64>(), b.parse::<f64>()) {
+                (Ok(x), Ok(y)) => (x - y).abs() <= 1e-9 * y.abs().max(1e-300),
+                _ => a == b,
+            };
+            assert!(
+                same,
+                "{row}\nagainst the shipped\n{want}\nregenerate assets/source_grid.csv and the models"
+            );
+        }
         n += 1;
     }
     assert_eq!(n, 2 * 29 * 2 * 2);
