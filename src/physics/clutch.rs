@@ -318,13 +318,13 @@ pub struct Clutch {
     linkage: Option<LinkageGeometry>,
 }
 
-/// The geometry scale of the source's unscaled linkage must keep its triangle pin A, pin B,
-/// anchor S2 closed: |A S2| − L_B ≤ |AB| ≤ |A S2| + L_B with |AB| = 2·a·g·sin(π/n). Outside,
-/// the error names `geo_scale`, the range that closes and the correction that scales it.
+/// The source's unscaled linkage must keep its triangle pin A, pin B, anchor S2 closed:
+/// |A S2| − L_B ≤ |AB| ≤ |A S2| + L_B with |AB| = 2·a·g·sin(π/n). Outside, the error is a rule
+/// between the keys that set it, each with the range that closes the triangle for the others,
+/// so that the key the user changed is the one blamed (`geo_scale` with the correction that
+/// scales the linkage too, the pin radius, the linkage's two lengths, the shoe count).
 fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(), ClutchError> {
     let (a_s2, l_b) = (link.pin_to_neighbour_anchor, link.neighbour_anchor);
-    let per_scale = ab / p.geo_scale;
-    let (lo, hi) = ((a_s2 - l_b) / per_scale, (a_s2 + l_b) / per_scale);
     if ab >= a_s2 - l_b && ab <= a_s2 + l_b {
         return Ok(());
     }
@@ -332,14 +332,66 @@ fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(
         let k = x * 1e3;
         (if up { k.ceil() } else { k.floor() }) / 1e3
     };
-    Err(ClutchError::OutOfRange {
-        name: "geo_scale",
-        value: p.geo_scale,
-        allowed: format!(
-            "{} <= geo_scale <= {} with the source's linkage, which geo_scale does not scale (its triangle pin A, pin B, anchor S2 must close); [clutch.corrections] scaled_linkage = true scales it too, for 0.5 to 2",
-            fmt_num(round(lo, true).max(limits::GEO_SCALE_MIN)),
-            fmt_num(round(hi, false).min(limits::GEO_SCALE_MAX))
-        ),
+    let range = |lo: f64, hi: f64| (fmt_num(round(lo, true)), fmt_num(round(hi, false)));
+    let closes = "its triangle pin A, pin B, anchor S2 must close";
+    let per_scale = ab / p.geo_scale;
+    let (g_lo, g_hi) = (
+        ((a_s2 - l_b) / per_scale).max(limits::GEO_SCALE_MIN),
+        ((a_s2 + l_b) / per_scale).min(limits::GEO_SCALE_MAX),
+    );
+    let (g_lo, g_hi) = range(g_lo, g_hi);
+    let per_radius_mm = ab / m_to_mm(p.pin_radius);
+    let (a_lo, a_hi) = range((a_s2 - l_b) / per_radius_mm, (a_s2 + l_b) / per_radius_mm);
+    let (ab_mm, a_s2_mm, l_b_mm) = (m_to_mm(ab), m_to_mm(a_s2), m_to_mm(l_b));
+    let (s_lo, s_hi) = range(ab_mm - l_b_mm, ab_mm + l_b_mm);
+    Err(ClutchError::Relation {
+        bounds: vec![
+            (
+                "geo_scale",
+                p.geo_scale,
+                format!(
+                    "{g_lo} <= geo_scale <= {g_hi} with the source's linkage, which geo_scale does not scale ({closes}); [clutch.corrections] scaled_linkage = true scales it too, for 0.5 to 2"
+                ),
+            ),
+            (
+                "pin_radius_mm",
+                m_to_mm(p.pin_radius),
+                format!(
+                    "{a_lo} <= pin_radius_mm <= {a_hi} with the linkage at geo_scale {} and {} shoes ({closes})",
+                    fmt_num(p.geo_scale),
+                    p.shoes
+                ),
+            ),
+            (
+                "linkage.pin_to_neighbour_anchor_mm",
+                a_s2_mm,
+                format!(
+                    "{s_lo} <= pin_to_neighbour_anchor_mm <= {s_hi}: the pins are {} mm apart and neighbour_anchor_mm = {} ({closes})",
+                    fmt_num(round(ab_mm, false)),
+                    fmt_num(l_b_mm)
+                ),
+            ),
+            (
+                "linkage.neighbour_anchor_mm",
+                l_b_mm,
+                format!(
+                    "at least {}: the pins are {} mm apart and pin_to_neighbour_anchor_mm = {} ({closes})",
+                    fmt_num(round((ab_mm - a_s2_mm).abs(), true)),
+                    fmt_num(round(ab_mm, false)),
+                    fmt_num(a_s2_mm)
+                ),
+            ),
+            (
+                "shoes",
+                f64::from(p.shoes),
+                format!(
+                    "a count whose pins, 2·a·geo_scale·sin(π/n) apart ({} mm now), lie within pin_to_neighbour_anchor_mm ± neighbour_anchor_mm = {} ± {} mm ({closes})",
+                    fmt_num(round(ab_mm, false)),
+                    fmt_num(a_s2_mm),
+                    fmt_num(l_b_mm)
+                ),
+            ),
+        ],
     })
 }
 

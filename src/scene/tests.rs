@@ -271,6 +271,32 @@ fn a_rule_between_keys_blames_the_key_that_was_changed() {
         (Some("clutch.body_clearance_mm"), Some(2)),
         "{e}"
     );
+    // The source's unscaled linkage closes only while the pins, 2·a·g·sin(π/n) apart, lie
+    // within |A S2| ± L_B = 71 ± 12.5 mm: a pin radius of (58.5 to 83.5)/(2·sin 60°) = 33.775 to
+    // 48.208 mm at g = 1; L_B at least |92·sin 60° − 71| = 8.675 mm. Each key set is blamed with
+    // its own range, not geo_scale (regression: pin_radius_mm = 56.4 blamed geo_scale = 1).
+    for (set, key, range) in [
+        (
+            "clutch.pin_radius_mm=56.36",
+            "clutch.pin_radius_mm",
+            "33.775 <= pin_radius_mm <= 48.208",
+        ),
+        (
+            "clutch.geo_scale=1.5",
+            "clutch.geo_scale",
+            "0.735 <= geo_scale <= 1.048",
+        ),
+        (
+            "clutch.linkage.neighbour_anchor_mm=1",
+            "clutch.linkage.neighbour_anchor_mm",
+            "at least 8.675",
+        ),
+        ("clutch.shoes=2", "clutch.shoes", "71 ± 12.5 mm"),
+    ] {
+        let e = Scenario::parse(Path::new("t.toml"), "", &[set.into()]).expect_err(set);
+        assert_eq!(e.key.as_deref(), Some(key), "{e}");
+        assert!(e.to_string().contains(range), "{e}");
+    }
 }
 
 #[test]
