@@ -329,6 +329,16 @@ fn golden_max(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> f64 
     g1.max(g2)
 }
 
+/// The second derivative at both ends of the cubic through (0, q0) and (h, q1) with slopes p0
+/// and p1: of the clutch heat, the rates of the slip heat p = dq/dt at a step's ends.
+fn end_rates((q0, q1): (f64, f64), (p0, p1): (f64, f64), h: f64) -> (f64, f64) {
+    let dq = (q1 - q0) / h;
+    (
+        (6.0 * dq - 4.0 * p0 - 2.0 * p1) / h,
+        (-6.0 * dq + 2.0 * p0 + 4.0 * p1) / h,
+    )
+}
+
 /// The largest value on s ∈ [0, 1] of the cubic with values `v0`, `v1` and slopes (per unit
 /// s) `s0`, `s1` at its ends: where its derivative's quadratic has a root inside, or an end.
 fn hermite_max(v0: f64, v1: f64, s0: f64, s1: f64) -> f64 {
@@ -903,7 +913,9 @@ impl Run<'_> {
             .get(self.laps.len())
             .is_some_and(|&end| self.t >= end)
         {
+            let done = self.laps.len();
             self.close_lap();
+            debug_assert!(self.laps.len() > done, "a lap's end closes a lap");
         }
         Ok(())
     }
@@ -963,9 +975,8 @@ impl Run<'_> {
             return false;
         }
         let h = step.h;
-        let dq = (step.y1[st::CLUTCH_HEAT] - self.y[st::CLUTCH_HEAT]) / h;
-        let p_rate0 = (6.0 * dq - 4.0 * p0 - 2.0 * p1) / h;
-        let p_rate1 = (-6.0 * dq + 2.0 * p0 + 4.0 * p1) / h;
+        let q = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
+        let (p_rate0, p_rate1) = end_rates(q, (p0, p1), h);
         let m = &self.model;
         let (v0, v1) = (
             m.interface_temperature(&self.y, p0),
@@ -1380,6 +1391,19 @@ mod tests {
             );
             check_invariants(&y0, &at(1700.0), false).expect("below 1500 °C");
         }
+    }
+
+    /// The cubic's end rates are exact for a cubic: q = t³ − 2t² from t = 1 to 1.5 has
+    /// p = 3t² − 4t and p' = 6t − 4, 2 at the start and 5 at the end.
+    #[test]
+    fn the_end_rates_of_a_cubic_are_exact() {
+        let q = |t: f64| t * t * t - 2.0 * t * t;
+        let p = |t: f64| 3.0 * t * t - 4.0 * t;
+        let (r0, r1) = end_rates((q(1.0), q(1.5)), (p(1.0), p(1.5)), 0.5);
+        assert!(
+            (r0 - 2.0).abs() < 1e-12 && (r1 - 5.0).abs() < 1e-12,
+            "{r0} {r1}"
+        );
     }
 
     /// The cubic's maximum by hand: 1 + 4s − 4s² (values 1 and 1, slopes 4 and −4; no cubic

@@ -1788,6 +1788,50 @@ fn each_laps_peaks_are_its_frames_highest_or_a_little_above() {
     );
 }
 
+/// A located event sits where its condition holds, read from the event's own speeds rather
+/// than from the guard that located it: at shoe contact the carrier (the input shaft in A, the
+/// driven shaft in B) turns at the contact speed ω_e, and at lock-up both shafts turn alike,
+/// each to 1e-9. On the scooter's launch neither speed is linear in time over a step (the
+/// motor's torque falls with speed), so a root taken from the step's end values alone misses.
+#[test]
+fn located_events_sit_where_their_conditions_hold() {
+    for name in [
+        "scooter_config_a.toml",
+        "scooter_config_b.toml",
+        "paper_config_a.toml",
+    ] {
+        let s = scene(name);
+        let r = run(&s);
+        let we = s.system.clutch.contact_speed();
+        let (mut contacts, mut locks) = (0, 0);
+        for e in &r.events {
+            match e.kind {
+                EventKind::ShoeContact => {
+                    let carrier = match s.system.config {
+                        Configuration::A => e.input_speed,
+                        Configuration::B => e.driven_speed,
+                    };
+                    assert!(
+                        (carrier - we).abs() < 1e-9 * we,
+                        "{name}: {carrier} against ω_e {we}"
+                    );
+                    contacts += 1;
+                }
+                EventKind::LockUp => {
+                    let (w1, w2) = (e.input_speed, e.driven_speed);
+                    assert!(
+                        (w1 - w2).abs() < 1e-9 * w1,
+                        "{name}: {w1} and {w2} rad/s at lock-up"
+                    );
+                    locks += 1;
+                }
+                _ => {}
+            }
+        }
+        assert!(contacts >= 1 && locks >= 1, "{name}: {:?}", kinds(&r));
+    }
+}
+
 /// The step limit counts attempts, rejected ones too: the paper scene in A takes 66 steps
 /// and rejects 20, so a limit of 75 stops it (at the 76th attempt or just after) and 86 does not.
 #[test]
