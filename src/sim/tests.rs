@@ -1692,9 +1692,9 @@ fn the_default_ride_matches_a_tight_reference() {
 
 /// The summary's peaks are at least every frame's temperature, and within 0.01 K of the
 /// highest frame on these runs (frames every 10 ms, 0.5 ms around events; near a lock-up, where
-/// the flash falls as √|Δω|, a true peak can sit 40 mK above the frames). The interface's peak lies inside a step while the
-/// clutch slips; read only at the steps' ends it was 26 mK low on scooter B's launch and 21 mK
-/// on the second design here.
+/// the flash falls as √|Δω|, a true peak can sit 40 mK above the frames). The interface's peak
+/// lies inside a step while the clutch slips; read only at the steps' ends it was 26 mK low on
+/// scooter B's launch and 21 mK on the second design here.
 #[test]
 fn the_peaks_are_the_frames_highest_or_a_little_above() {
     for sets in [
@@ -1714,26 +1714,42 @@ fn the_peaks_are_the_frames_highest_or_a_little_above() {
         let s = with_sets("scooter_config_b.toml", &sets);
         let (r, sink) = recorded(&s);
         let th = r.thermal.expect("thermal");
-        let highest = |of: fn(&ThermalFrame) -> f64| {
-            sink.frames
-                .iter()
-                .filter_map(|f| f.thermal.as_ref().map(of))
-                .fold(f64::NEG_INFINITY, f64::max)
-        };
-        for (what, peak, frames) in [
-            ("drum", th.drum_peak, highest(|t| t.drum_temperature)),
-            ("shoes", th.shoe_peak, highest(|t| t.lining_temperature)),
-            (
-                "interface",
-                th.interface_peak,
-                highest(|t| t.interface_temperature),
-            ),
-        ] {
-            assert!(
-                peak >= frames - 1e-9 && peak <= frames + 0.01,
-                "{sets:?}: the {what}'s peak {peak} K, the frames' highest {frames} K"
-            );
-        }
+        let peaks = (th.drum_peak, th.shoe_peak, th.interface_peak);
+        assert_peaks_top_the_frames(
+            &format!("{sets:?}"),
+            peaks,
+            &sink.frames,
+            f64::MIN,
+            f64::MAX,
+        );
+    }
+}
+
+/// Peaks (drum, shoes, interface; K) at least the frames' highest within [a, b], and at most
+/// 0.01 K above them.
+fn assert_peaks_top_the_frames(
+    run: &str,
+    peaks: (f64, f64, f64),
+    frames: &[Frame],
+    a: f64,
+    b: f64,
+) {
+    let highest = |of: fn(&ThermalFrame) -> f64| {
+        frames
+            .iter()
+            .filter(|f| (a..=b).contains(&f.t))
+            .filter_map(|f| f.thermal.as_ref().map(of))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    for (what, peak, frames) in [
+        ("drum", peaks.0, highest(|t| t.drum_temperature)),
+        ("shoes", peaks.1, highest(|t| t.lining_temperature)),
+        ("interface", peaks.2, highest(|t| t.interface_temperature)),
+    ] {
+        assert!(
+            peak >= frames - 1e-9 && peak <= frames + 0.01,
+            "{run}: the {what}'s peak {peak} K, the frames' highest {frames} K"
+        );
     }
 }
 
@@ -1754,27 +1770,8 @@ fn each_laps_peaks_are_its_frames_highest_or_a_little_above() {
     assert_eq!(laps.len(), 2);
     for (k, lap) in laps.iter().enumerate() {
         let th = lap.temperatures.expect("thermal");
-        let highest = |of: fn(&ThermalFrame) -> f64| {
-            sink.frames
-                .iter()
-                .filter(|f| (lap.start..=lap.end).contains(&f.t))
-                .filter_map(|f| f.thermal.as_ref().map(of))
-                .fold(f64::NEG_INFINITY, f64::max)
-        };
-        for (what, peak, frames) in [
-            ("drum", th.drum_peak, highest(|t| t.drum_temperature)),
-            ("shoes", th.shoe_peak, highest(|t| t.lining_temperature)),
-            (
-                "interface",
-                th.interface_peak,
-                highest(|t| t.interface_temperature),
-            ),
-        ] {
-            assert!(
-                peak >= frames - 1e-9 && peak <= frames + 0.01,
-                "lap {k}: the {what}'s peak {peak} K, the frames' highest {frames} K"
-            );
-        }
+        let peaks = (th.drum_peak, th.shoe_peak, th.interface_peak);
+        assert_peaks_top_the_frames(&format!("lap {k}"), peaks, &sink.frames, lap.start, lap.end);
     }
     let [first, second] = [0, 1].map(|k| laps[k].temperatures.expect("thermal"));
     assert!(
