@@ -564,6 +564,9 @@ pub(super) mod tests {
         assert_eq!(first_try(0.5, 1.0), 0.5);
         assert_eq!(first_try(1.0 - 1e-7, 1.0), 1.0);
         assert_eq!(first_try(1.0 - 1e-5, 1.0), 1.0 - 1e-5);
+        // The hair is relative to the step: 1e-6 of 0.1 s is 1e-7 s.
+        assert_eq!(first_try(0.1, 0.1 + 5e-8), 0.1 + 5e-8);
+        assert_eq!(first_try(0.1, 0.1 + 5e-6), 0.1);
         assert_eq!(first_try(2.0, 1.0), 1.0);
     }
 
