@@ -555,15 +555,22 @@ fn between_its_limits_a_cruise_keeps_the_state_it_was_reached_in() {
         let t = times_within(&r, kind, 22.0, 82.0);
         assert!(t.is_empty(), "{} at {t:?} s in the cruise", kind.name());
     }
-    // A, from 62 km/h (locked there) down to the same cruise (47 to 107 s): locked all through.
-    let r = ride("0,0 2,0 27,62 42,62 47,52 107,52 127,0 135,0", "");
-    assert!(
-        !times_within(&r, LockUp, 0.0, 42.0).is_empty(),
-        "{:?}",
-        kinds(&r)
-    );
-    let t = times_within(&r, BreakAway, 42.0, 107.0);
-    assert!(t.is_empty(), "break-away at {t:?} s in the cruise");
+    // From 62 km/h (locked there) down to a cruise from 47 to 107 s: locked all through.
+    let stays_locked = |v_km_h: u32, extra: &str| {
+        let r = ride(
+            &format!("0,0 2,0 27,62 42,62 47,{v_km_h} 107,{v_km_h} 127,0 135,0"),
+            extra,
+        );
+        let locks = times_within(&r, LockUp, 0.0, 42.0);
+        assert!(!locks.is_empty(), "{v_km_h} km/h: {:?}", kinds(&r));
+        let t = times_within(&r, BreakAway, 42.0, 107.0);
+        assert!(
+            t.is_empty(),
+            "{v_km_h} km/h: break-away at {t:?} s in the cruise"
+        );
+    };
+    // A, the same 52 km/h.
+    stays_locked(52, "");
     // A, from 62 km/h to 40 km/h, below the static limit: it breaks away as the cruise begins
     // (49 s) and slips to its end (109 s).
     let r = ride("0,0 2,0 27,62 42,62 49,40 109,40 125,0 133,0", "");
@@ -591,15 +598,8 @@ fn between_its_limits_a_cruise_keeps_the_state_it_was_reached_in() {
             f.gear
         );
     }
-    // B, from 62 km/h to the same cruise: locked all through.
-    let r = ride("0,0 2,0 27,62 42,62 47,46 107,46 127,0 135,0", b);
-    assert!(
-        !times_within(&r, LockUp, 0.0, 42.0).is_empty(),
-        "{:?}",
-        kinds(&r)
-    );
-    let t = times_within(&r, BreakAway, 42.0, 107.0);
-    assert!(t.is_empty(), "break-away at {t:?} s in the cruise");
+    // B, from 62 km/h to the same 46 km/h.
+    stays_locked(46, b);
 }
 
 /// A gentle trace: 0 → 30 km/h in 30 s, 30 s of cruise, 15 s to rest, 10 s stopped.
