@@ -344,6 +344,7 @@ fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(
     let (a_lo, a_hi) = range((a_s2 - l_b) / per_radius_mm, (a_s2 + l_b) / per_radius_mm);
     let (ab_mm, a_s2_mm, l_b_mm) = (m_to_mm(ab), m_to_mm(a_s2), m_to_mm(l_b));
     let (s_lo, s_hi) = range(ab_mm - l_b_mm, ab_mm + l_b_mm);
+    let pins = fmt_num(round(ab_mm, false));
     Err(ClutchError::Relation {
         bounds: vec![
             (
@@ -366,8 +367,7 @@ fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(
                 "linkage.pin_to_neighbour_anchor_mm",
                 a_s2_mm,
                 format!(
-                    "{s_lo} <= pin_to_neighbour_anchor_mm <= {s_hi}: the pins are {} mm apart and neighbour_anchor_mm = {} ({closes})",
-                    fmt_num(round(ab_mm, false)),
+                    "{s_lo} <= pin_to_neighbour_anchor_mm <= {s_hi}: the pins are {pins} mm apart and neighbour_anchor_mm = {} ({closes})",
                     fmt_num(l_b_mm)
                 ),
             ),
@@ -375,9 +375,8 @@ fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(
                 "linkage.neighbour_anchor_mm",
                 l_b_mm,
                 format!(
-                    "at least {}: the pins are {} mm apart and pin_to_neighbour_anchor_mm = {} ({closes})",
+                    "at least {}: the pins are {pins} mm apart and pin_to_neighbour_anchor_mm = {} ({closes})",
                     fmt_num(round((ab_mm - a_s2_mm).abs(), true)),
-                    fmt_num(round(ab_mm, false)),
                     fmt_num(a_s2_mm)
                 ),
             ),
@@ -385,8 +384,7 @@ fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(
                 "shoes",
                 f64::from(p.shoes),
                 format!(
-                    "a count whose pins, 2·a·geo_scale·sin(π/n) apart ({} mm now), lie within pin_to_neighbour_anchor_mm ± neighbour_anchor_mm = {} ± {} mm ({closes})",
-                    fmt_num(round(ab_mm, false)),
+                    "a count whose pins, 2·a·geo_scale·sin(π/n) apart ({pins} mm now), lie within pin_to_neighbour_anchor_mm ± neighbour_anchor_mm = {} ± {} mm ({closes})",
                     fmt_num(a_s2_mm),
                     fmt_num(l_b_mm)
                 ),

@@ -978,10 +978,6 @@ impl Run<'_> {
         let q = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
         let (p_rate0, p_rate1) = end_rates(q, (p0, p1), h);
         let m = &self.model;
-        let (v0, v1) = (
-            m.interface_temperature(&self.y, p0),
-            m.interface_temperature(&step.y1, p1),
-        );
         let (s0, s1) = (
             h * m.interface_rate(&self.y, f0, p0, p_rate0),
             h * m.interface_rate(&step.y1, &step.f1, p1, p_rate1),
@@ -989,6 +985,10 @@ impl Run<'_> {
         if !(s0 > 0.0 && s1 < 0.0) {
             return false;
         }
+        let (v0, v1) = (
+            m.interface_temperature(&self.y, p0),
+            m.interface_temperature(&step.y1, p1),
+        );
         // The estimate's own rise above the higher end is its margin: top + (top − end).
         let top = hermite_max(v0, v1, s0, s1);
         let kept = self.peaks.2.min(self.lap.peaks.2);

@@ -344,8 +344,12 @@ impl ClutchRows {
         let reference = plan.force_reference.max(1e-9);
         let arrow_len = |force: f64| 40.0 * force / (force + reference);
         // No arrow (and no "centrifugal 0 N" over the springs) while the carrier stands.
-        let spinning = f.shoe.centrifugal_force >= 0.5;
-        for i in (0..d.shoes).filter(|_| spinning) {
+        let arrows = if f.shoe.centrifugal_force >= 0.5 {
+            d.shoes
+        } else {
+            0
+        };
+        for i in 0..arrows {
             let cm = d.centre_of_mass(i, phi);
             let rn = cm[0].hypot(cm[1]).max(1e-9);
             let l = arrow_len(f.shoe.centrifugal_force);
