@@ -393,16 +393,24 @@ fn check_unscaled_linkage(link: &Linkage, p: &ClutchParams, ab: f64) -> Result<(
     })
 }
 
-/// The linkage's fixed angles (physics.md §2), at the scaled pin spacing |AB|.
+/// The linkage's lengths as the clutch uses them (scaled where the correction says) and its
+/// fixed angles (physics.md §2), at the scaled pin spacing |AB|. Metres and radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct LinkageGeometry {
-    rest_length: f64,
-    l_a: f64,
-    l_b: f64,
-    ab: f64,
-    alpha: f64,
-    beta: f64,
-    gamma: f64,
+pub struct LinkageGeometry {
+    /// L0, the spring's installed length.
+    pub rest_length: f64,
+    /// L_A, pin A to the spring's own anchor S1.
+    pub l_a: f64,
+    /// L_B, pin B to the neighbour's anchor S2.
+    pub l_b: f64,
+    /// |AB|, the pin spacing 2·a·sin(π/n).
+    pub ab: f64,
+    /// α, the angle at B between BA and BS2.
+    pub alpha: f64,
+    /// β, the angle at A between AS2 and AS1.
+    pub beta: f64,
+    /// γ, the angle at A between AB and AS2.
+    pub gamma: f64,
 }
 
 impl LinkageGeometry {
@@ -431,7 +439,10 @@ impl LinkageGeometry {
                 m_to_mm(l0)
             ))
         })?;
-        let gamma = checked_asin(l_b * alpha.sin() / a_s2).ok_or_else(|| {
+        // γ, the angle at A opposite L_B, by the sine rule; it is obtuse where
+        // L_B² > |AB|² + |A S2|², which asin alone cannot give.
+        let obtuse = l_b * l_b > ab * ab + a_s2 * a_s2;
+        let gamma = triangle_angle_by_sines(l_b * alpha.sin() / a_s2, obtuse).ok_or_else(|| {
             ClutchError::Geometry("the linkage angle γ at pin A is undefined".into())
         })?;
         Ok(LinkageGeometry {
@@ -446,7 +457,7 @@ impl LinkageGeometry {
     }
 
     /// Spring length L(φ) when every shoe has swung out by φ, m.
-    fn length(&self, phi: f64) -> f64 {
+    pub fn length(&self, phi: f64) -> f64 {
         let LinkageGeometry {
             l_a,
             l_b,
@@ -470,6 +481,12 @@ fn checked_asin(x: f64) -> Option<f64> {
     (x.is_finite() && (-1.0..=1.0).contains(&x)).then(|| x.asin())
 }
 
+/// A triangle's angle from the sine rule, sin θ = `sine`, on the branch `obtuse` says (the
+/// caller knows it from the sides: the angle opposite side c is obtuse iff c² > a² + b²).
+fn triangle_angle_by_sines(sine: f64, obtuse: bool) -> Option<f64> {
+    checked_asin(sine).map(|acute| if obtuse { PI - acute } else { acute })
+}
+
 /// Long-shoe integrals (physics.md §2): I_N (dimensionless), I_F (m) and K = cos θ1 − cos θ2.
 pub fn shoe_integrals(
     theta1: f64,
@@ -490,9 +507,14 @@ fn contact_rotation(p: &ClutchParams, a: f64, theta2: f64) -> Result<f64, Clutch
     let rho0 = (p.drum_radius - p.body_clearance) * g;
     let rho1 = rho0 + p.lining_gap * g;
     let e = (a * a + rho0 * rho0 - 2.0 * a * rho0 * theta2.cos()).sqrt();
+    // The toe's angle at the pin, from O, before (opposite ρ0) and at contact (opposite ρ1).
+    // Before, it is obtuse where ρ0² > a² + e², a toe angle θ2 below acos(a/ρ0) (47.5° on the
+    // source's clutch): there the sine rule's plain asin gave the supplement, and a 40° toe
+    // swung 16.8° to contact instead of 0.97°.
+    let obtuse = rho0 * rho0 > a * a + e * e;
     match (
         checked_acos((a * a + e * e - rho1 * rho1) / (2.0 * a * e)),
-        checked_asin(rho0 * theta2.sin() / e),
+        triangle_angle_by_sines(rho0 * theta2.sin() / e, obtuse),
     ) {
         // With no lining gap the two angles are equal and their difference is rounding,
         // either side of zero: the toe is on the drum already.
@@ -528,18 +550,19 @@ fn spring_at_contact(
                 check_unscaled_linkage(&link, p, ab)?;
                 link
             };
+            // Its angles are each triangle's own (γ on its branch), so L(0) is the rest length
+            // by construction (tested over random linkages, obtuse γ included).
             let geo = LinkageGeometry::new(&link, ab)?;
-            // The linkage must reproduce its own rest length at φ = 0; a triangle closed on
-            // the wrong side (another branch of asin) would not.
-            let l_rest = geo.length(0.0);
-            if (l_rest - geo.rest_length).abs() > 1e-6 * geo.rest_length {
+            let ext = geo.length(contact_rotation) - geo.rest_length;
+            // The spring pulls the shoe in; a linkage that shortens it as the shoe swings out
+            // would let go of the shoe once it lifts off (contact below the lift-off speed).
+            if ext < 0.0 {
                 return Err(ClutchError::Geometry(format!(
-                    "the linkage gives a rest length of {:.4} mm, not rest_length_mm = {:.4} mm: check the four linkage lengths",
-                    m_to_mm(l_rest),
+                    "the linkage shortens the spring by {:.4} mm from rest to drum contact (L0 = {:.4} mm): a spring that pulls less as the shoe swings out cannot hold it; check the four linkage lengths",
+                    m_to_mm(-ext),
                     m_to_mm(geo.rest_length)
                 )));
             }
-            let ext = geo.length(contact_rotation) - geo.rest_length;
             (Some(geo), ext)
         }
         SpringExtension::AtContact(ext) => (None, ext * g),
@@ -1043,6 +1066,12 @@ impl Clutch {
             friction_force: mu_eff * normal_force,
             centrifugal_force: self.centrifugal_force(omega),
         }
+    }
+
+    /// The spring linkage's lengths and angles, when the scene gives a linkage (not an
+    /// extension at contact).
+    pub fn linkage(&self) -> Option<&LinkageGeometry> {
+        self.linkage.as_ref()
     }
 
     /// Spring extension beyond the installed length when the shoes have swung by φ, m:

@@ -816,3 +816,75 @@ fn a_zero_lining_gap_needs_no_swing_to_contact() {
         assert_eq!(c.swing_angle(0.0, true), 0.0, "geo_scale {g}");
     }
 }
+
+/// The toe's swing to contact, found by construction: the toe point P at ρ0 = r − x_max =
+/// 68 mm and angle θ2 from O→A is turned about the pin A (a = 46 mm) until |OP| = ρ0 + g =
+/// 68.5 mm, by bisection on the rotated coordinates (python3, 200 halvings), not by the
+/// triangle's cosine and sine rules. Below θ2 = acos(a/ρ0) = 47.5° the toe's angle at the pin
+/// is obtuse, and the sine rule's plain asin swung a 40° toe 16.84° to contact (contact at
+/// 3416 rpm instead of 1810).
+#[test]
+fn the_toe_swings_to_the_drum_about_its_pin_at_any_toe_angle() {
+    for (toe_deg, swing_deg) in [
+        (93.0, 0.623_464_396_460_085_1),
+        (60.0, 0.720_863_467_526_741_6),
+        (47.0, 0.854_755_057_904_861_5),
+        (40.0, 0.973_635_682_613_057_8),
+        (30.0, 1.255_454_459_826_318),
+    ] {
+        let c = Clutch::new(ClutchParams {
+            lining_start: 10f64.to_radians(),
+            lining_end: f64::to_radians(toe_deg),
+            ..ClutchParams::paper()
+        })
+        .unwrap_or_else(|e| panic!("toe at {toe_deg}°: {e}"));
+        assert_rel(
+            &format!("φ_c at a {toe_deg}° toe"),
+            c.contact_rotation().to_degrees(),
+            swing_deg,
+            1e-9,
+        );
+    }
+}
+
+/// A linkage whose angle γ at pin A is obtuse (L_B² > |AB|² + |A S2|²): L_A = 52, L_B = 95,
+/// |A S2| = 30, L0 = 25 mm with |AB| = 2·46·sin 60° = 79.674 mm gives γ = 111.82°. Built by
+/// coordinates (python3): A = (0, 0), B = (|AB|, 0), S2 where the circles |A S2| = 30 and
+/// |B S2| = 95 meet above AB, S1 at L_A from A, β = 39.79° beyond A→S2 (the spring triangle's
+/// cosine rule); each shoe turns its anchor about its own pin by φ. Then |S1 S2| is 25 mm at rest
+/// and 25.44044 mm at the paper's φ_c = 0.62346°. It was refused ("gives a rest length of
+/// 22.0697 mm"): the sine rule's asin closed the triangle on the acute side.
+#[test]
+fn a_linkage_with_an_obtuse_angle_at_the_pin_is_built_by_its_own_triangle() {
+    let link = |l_b: f64, l0: f64| ClutchParams {
+        spring_extension: SpringExtension::Linkage(super::clutch::Linkage {
+            own_anchor: 52e-3,
+            neighbour_anchor: l_b,
+            pin_to_neighbour_anchor: 30e-3,
+            rest_length: l0,
+        }),
+        ..ClutchParams::paper()
+    };
+    let c = Clutch::new(link(95e-3, 25e-3)).expect("a linkage that closes");
+    let gamma = c.linkage().expect("a linkage").gamma;
+    assert_rel("γ", gamma.to_degrees(), 111.821_827_860_394_59, 1e-12);
+    assert_rel("L(0)", c.spring_length(0.0), 25e-3, 1e-12);
+    assert_rel(
+        "L(φ_c/2)",
+        c.spring_length(PHI_C / 2.0),
+        25.218_469_310_476_273e-3,
+        1e-10,
+    );
+    assert_rel(
+        "L(φ_c)",
+        c.spring_length(PHI_C),
+        25.440_435_386_896_99e-3,
+        1e-10,
+    );
+    // With L0 = 38 mm the same linkage shortens the spring by 0.186 mm to contact: a tension
+    // spring that pulls less as the shoe swings out cannot hold it, and is refused.
+    let e = Clutch::new(link(95e-3, 38e-3))
+        .expect_err("a spring that shortens")
+        .to_string();
+    assert!(e.contains("shortens the spring by 0.1863 mm"), "{e}");
+}

@@ -9,7 +9,6 @@ use crate::units::m_to_mm;
 use std::f64::consts::PI;
 
 use crate::physics::Clutch;
-use crate::physics::clutch::SpringExtension;
 
 /// A 2D point in the carrier plane, mm.
 pub type P2 = [f64; 2];
@@ -68,26 +67,12 @@ impl ClutchDrawing {
         let r = m_to_mm(clutch.drum_radius());
         let cm_radius = m_to_mm(p.shoe_cm_radius * g);
         let c = m_to_mm(p.centrifugal_arm * g);
-        let linkage = match p.spring_extension {
-            SpringExtension::Linkage(link) => {
-                let ab = 2.0 * a * (PI / p.shoes as f64).sin();
-                let (la, lb, as2, l0) = (
-                    m_to_mm(link.own_anchor),
-                    m_to_mm(link.neighbour_anchor),
-                    m_to_mm(link.pin_to_neighbour_anchor),
-                    m_to_mm(link.rest_length),
-                );
-                let alpha = ((lb * lb + ab * ab - as2 * as2) / (2.0 * lb * ab))
-                    .clamp(-1.0, 1.0)
-                    .acos();
-                let beta = ((la * la + as2 * as2 - l0 * l0) / (2.0 * la * as2))
-                    .clamp(-1.0, 1.0)
-                    .acos();
-                let gamma = (lb * alpha.sin() / as2).clamp(-1.0, 1.0).asin();
-                Some((la, lb, ab, alpha, beta, gamma))
-            }
-            SpringExtension::AtContact(_) => None,
-        };
+        // The clutch's own linkage (its lengths scaled where the correction says, γ on its
+        // branch), in mm.
+        let linkage = clutch.linkage().map(|l| {
+            let mm = m_to_mm;
+            (mm(l.l_a), mm(l.l_b), mm(l.ab), l.alpha, l.beta, l.gamma)
+        });
         ClutchDrawing {
             shoes: p.shoes as usize,
             pin_radius: a,
@@ -315,29 +300,71 @@ pub fn circle(r: f64, steps: usize) -> Vec<P2> {
 mod tests {
     use super::*;
     use crate::physics::ClutchParams;
+    use crate::physics::clutch::{Linkage, SpringExtension};
+
+    /// The paper's clutch; its linkage scaled with a 1.5 geometry scale (the drawing once
+    /// used the unscaled lengths); a linkage whose angle at the pin is obtuse (L_B = 95,
+    /// |A S2| = 30, L0 = 25 mm); a toe at 40°, where the toe's angle at the pin is obtuse.
+    fn clutches() -> Vec<(&'static str, Clutch)> {
+        let mut scaled = ClutchParams::paper();
+        scaled.geo_scale = 1.5;
+        scaled.corrections.scaled_linkage = true;
+        let obtuse = ClutchParams {
+            spring_extension: SpringExtension::Linkage(Linkage {
+                neighbour_anchor: 95e-3,
+                pin_to_neighbour_anchor: 30e-3,
+                rest_length: 25e-3,
+                ..Linkage::paper()
+            }),
+            ..ClutchParams::paper()
+        };
+        let toe_40 = ClutchParams {
+            lining_start: 10f64.to_radians(),
+            lining_end: 40f64.to_radians(),
+            ..ClutchParams::paper()
+        };
+        [
+            ("paper", ClutchParams::paper()),
+            ("scaled linkage", scaled),
+            ("obtuse linkage", obtuse),
+            ("40° toe", toe_40),
+        ]
+        .into_iter()
+        .map(|(name, p)| {
+            (
+                name,
+                Clutch::new(p).unwrap_or_else(|e| panic!("{name}: {e}")),
+            )
+        })
+        .collect()
+    }
 
     #[test]
     fn spring_drawing_matches_the_linkage_formula() {
-        let clutch = Clutch::new(ClutchParams::paper()).expect("valid");
-        let d = ClutchDrawing::new(&clutch);
-        for phi in [0.0, clutch.contact_rotation()] {
-            let (s1, s2) = d.spring_anchors(0, phi);
-            let len = (s2[0] - s1[0]).hypot(s2[1] - s1[1]);
-            assert!(
-                (len - m_to_mm(clutch.spring_length(phi))).abs() < 1e-9,
-                "{len}"
-            );
+        for (name, clutch) in clutches() {
+            let d = ClutchDrawing::new(&clutch);
+            for phi in [0.0, clutch.contact_rotation()] {
+                let (s1, s2) = d.spring_anchors(0, phi);
+                let len = (s2[0] - s1[0]).hypot(s2[1] - s1[1]);
+                let want = m_to_mm(clutch.spring_length(phi));
+                assert!(
+                    (len - want).abs() < 1e-9,
+                    "{name}, φ = {phi}: {len} mm, not {want}"
+                );
+            }
         }
     }
 
     #[test]
     fn swinging_moves_the_toe_onto_the_drum() {
-        let clutch = Clutch::new(ClutchParams::paper()).expect("valid");
-        let d = ClutchDrawing::new(&clutch);
-        let toe = polar(d.body_outer, d.lining.1);
-        let moved = d.swing(0, toe, clutch.contact_rotation());
-        let r = moved[0].hypot(moved[1]);
-        // The toe point rises by the lining gap g = 0.5 mm at contact.
-        assert!((r - (d.body_outer + 0.5)).abs() < 1e-6, "{r}");
+        for (name, clutch) in clutches() {
+            let d = ClutchDrawing::new(&clutch);
+            let toe = polar(d.body_outer, d.lining.1);
+            let moved = d.swing(0, toe, clutch.contact_rotation());
+            let r = moved[0].hypot(moved[1]);
+            // The toe point rises by the lining gap g = 0.5 mm (scaled) at contact.
+            let gap = 0.5 * clutch.params().geo_scale;
+            assert!((r - (d.body_outer + gap)).abs() < 1e-6, "{name}: {r}");
+        }
     }
 }
