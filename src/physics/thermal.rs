@@ -1086,6 +1086,26 @@ mod tests {
         assert!(calls.get() <= CALLS_BOUND, "{} evaluations", calls.get());
     }
 
+    /// The mirror case: a torque that grows slower than μ, 100·μ − 100·μ² N·m, bends h(μ) the
+    /// other way, so regula falsi keeps the other end of its bracket and Illinois halves that
+    /// end's value instead. The fixed point μ = 0.35 − 0.001·c·(100·μ − 100·μ²)·100 is
+    /// −10c·μ² + (1 + 10c)·μ − 0.35 = 0, whose smaller root is the answer.
+    #[test]
+    fn the_interface_mu_converges_on_a_fixed_point_curved_the_other_way() {
+        const CALLS_BOUND: usize = 7;
+        let (nodes, table) = nodes_and_falling_table(c_to_k(100.0), c_to_k(300.0));
+        let k = nodes.interface.rise(1.0, 100.0);
+        let (qa, qb, qc) = (-10.0 * k, 1.0 + 10.0 * k, -0.35);
+        let want = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+        let calls = std::cell::Cell::new(0);
+        let mu = nodes.interface_mu(&table, c_to_k(150.0), 100.0, |mu| {
+            calls.set(calls.get() + 1);
+            100.0 * mu - 100.0 * mu * mu
+        });
+        assert!((mu - want).abs() < 1e-12, "{mu} vs {want}");
+        assert!(calls.get() <= CALLS_BOUND, "{} evaluations", calls.get());
+    }
+
     /// A lining whose μ drops from 0.4 to 0.2 within 1 mK of 200 °C makes h(μ) so steep
     /// (about 2e6 per unit μ) that rounding keeps |h| far above 1e-15 near the root: the
     /// search must end on its bracket's width. With s the interface rise per unit μ (K),
