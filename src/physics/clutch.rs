@@ -456,6 +456,20 @@ impl LinkageGeometry {
         })
     }
 
+    /// dL/dφ, m/rad: from d(L²)/dφ = 2|AB|·[L_A sin(β+γ+φ) − L_B sin(α−φ)].
+    pub fn stretch_rate(&self, phi: f64) -> f64 {
+        let LinkageGeometry {
+            l_a,
+            l_b,
+            ab,
+            alpha,
+            beta,
+            gamma,
+            ..
+        } = *self;
+        ab * (l_a * (beta + gamma + phi).sin() - l_b * (alpha - phi).sin()) / self.length(phi)
+    }
+
     /// Spring length L(φ) when every shoe has swung out by φ, m.
     pub fn length(&self, phi: f64) -> f64 {
         let LinkageGeometry {
@@ -553,16 +567,24 @@ fn spring_at_contact(
             // Its angles are each triangle's own (γ on its branch), so L(0) is the rest length
             // by construction (tested over random linkages, obtuse γ included).
             let geo = LinkageGeometry::new(&link, ab)?;
-            let ext = geo.length(contact_rotation) - geo.rest_length;
-            // The spring pulls the shoe in; a linkage that shortens it as the shoe swings out
-            // would let go of the shoe once it lifts off (contact below the lift-off speed).
-            if ext < 0.0 {
+            // The spring pulls the shoe in, and must pull harder the further it swings out:
+            // a spring that shortened on the way would let go of the shoe (contact below its
+            // lift-off), one that stretched most before contact would hold it off the drum
+            // above the contact speed. L² is a sinusoid in φ, so dL/dφ, ≥ 0 at both ends of
+            // a swing shorter than π, is ≥ 0 all along it.
+            if let Some(phi) = [0.0, contact_rotation]
+                .into_iter()
+                .find(|&phi| geo.stretch_rate(phi) < 0.0)
+            {
                 return Err(ClutchError::Geometry(format!(
-                    "the linkage shortens the spring by {:.4} mm from rest to drum contact (L0 = {:.4} mm): a spring that pulls less as the shoe swings out cannot hold it; check the four linkage lengths",
-                    m_to_mm(-ext),
+                    "the linkage shortens the spring as the shoe swings out (dL/dφ = {:.3} mm/rad at a swing of {:.3}° of the {:.3}° to contact, L0 = {:.3} mm): the spring would not hold the shoe in; check the four linkage lengths",
+                    m_to_mm(geo.stretch_rate(phi)),
+                    rad_to_deg(phi),
+                    rad_to_deg(contact_rotation),
                     m_to_mm(geo.rest_length)
                 )));
             }
+            let ext = geo.length(contact_rotation) - geo.rest_length;
             (Some(geo), ext)
         }
         SpringExtension::AtContact(ext) => (None, ext * g),
@@ -686,6 +708,94 @@ fn check_clearances(p: &ClutchParams) -> Result<(), ClutchError> {
                         fmt_num(r),
                         fmt_num(x),
                         fmt_num(r - x)
+                    ),
+                ),
+            ],
+        });
+    }
+    Ok(())
+}
+
+/// What a shoe's own geometry allows: the centrifugal force acts along the line from O through
+/// the centre of mass, so its arm about the pin is a·sin ψ ≤ a (ψ the angle at O between pin
+/// and centre of mass); the centre of mass lies inside the drum; and n linings, each spanning
+/// θ2 − θ1 at the drum centre, fit around it without overlapping.
+fn check_shoe_layout(p: &ClutchParams) -> Result<(), ClutchError> {
+    let (a, c) = (m_to_mm(p.pin_radius), m_to_mm(p.centrifugal_arm));
+    if p.centrifugal_arm > p.pin_radius {
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "centrifugal_arm_mm",
+                    c,
+                    format!(
+                        "at most pin_radius_mm = {} (the arm of a force through the clutch centre about the pin, a·sin ψ)",
+                        fmt_num(a)
+                    ),
+                ),
+                (
+                    "pin_radius_mm",
+                    a,
+                    format!("at least centrifugal_arm_mm = {}", fmt_num(c)),
+                ),
+            ],
+        });
+    }
+    let (r, r_cm) = (m_to_mm(p.drum_radius), m_to_mm(p.shoe_cm_radius));
+    if p.shoe_cm_radius >= p.drum_radius {
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "shoe_cm_radius_mm",
+                    r_cm,
+                    format!(
+                        "smaller than drum_radius_mm = {} (the shoe sits inside the drum)",
+                        fmt_num(r)
+                    ),
+                ),
+                (
+                    "drum_radius_mm",
+                    r,
+                    format!("larger than shoe_cm_radius_mm = {}", fmt_num(r_cm)),
+                ),
+            ],
+        });
+    }
+    let (start, end) = (rad_to_deg(p.lining_start), rad_to_deg(p.lining_end));
+    let span = end - start;
+    let pitch = 360.0 / f64::from(p.shoes);
+    if span > pitch {
+        let most = (360.0 / span).floor();
+        return Err(ClutchError::Relation {
+            bounds: vec![
+                (
+                    "lining_end_deg",
+                    end,
+                    format!(
+                        "at most lining_start_deg + 360°/shoes = {} + {} = {} (the {} linings overlap)",
+                        fmt_num(start),
+                        fmt_num(pitch),
+                        fmt_num(start + pitch),
+                        p.shoes
+                    ),
+                ),
+                (
+                    "lining_start_deg",
+                    start,
+                    format!(
+                        "at least lining_end_deg − 360°/shoes = {} − {} = {}",
+                        fmt_num(end),
+                        fmt_num(pitch),
+                        fmt_num(end - pitch)
+                    ),
+                ),
+                (
+                    "shoes",
+                    f64::from(p.shoes),
+                    format!(
+                        "at most {most} for linings of {} each (360°/{most} = {})",
+                        fmt_num(span),
+                        fmt_num(360.0 / most)
                     ),
                 ),
             ],
@@ -821,6 +931,7 @@ impl Clutch {
         }
         limits::GEO_SCALE.check(p.geo_scale)?;
         check_clearances(p)?;
+        check_shoe_layout(p)?;
         match p.spring_extension {
             SpringExtension::Linkage(link) => {
                 for (key, v) in [

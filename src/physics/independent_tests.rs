@@ -881,10 +881,83 @@ fn a_linkage_with_an_obtuse_angle_at_the_pin_is_built_by_its_own_triangle() {
         25.440_435_386_896_99e-3,
         1e-10,
     );
-    // With L0 = 38 mm the same linkage shortens the spring by 0.186 mm to contact: a tension
-    // spring that pulls less as the shoe swings out cannot hold it, and is refused.
+    // With L0 = 38 mm the same linkage shortens the spring from the start: dL/dφ at rest is
+    // −17.566 mm/rad (a central difference of the coordinates' |S1 S2|, h = 1e-6 rad). A
+    // tension spring that pulls less as the shoe swings out cannot hold it, and is refused.
     let e = Clutch::new(link(95e-3, 38e-3))
         .expect_err("a spring that shortens")
         .to_string();
-    assert!(e.contains("shortens the spring by 0.1863 mm"), "{e}");
+    assert!(
+        e.contains("shortens the spring as the shoe swings out (dL/dφ = -17.566 mm/rad at a swing of 0.000°"),
+        "{e}"
+    );
+}
+
+/// A spring that stretches most before contact: L_A = 60.72, L_B = 46.48, |A S2| = 94.26,
+/// L0 = 108.25 mm with x_max = 21.55, g = 14.55 mm and the toe at 165.66° (heel at 50°) swings
+/// φ_c = 29.341° to contact (the bisection on rotated coordinates above), and by the
+/// coordinates' |S1 S2| the spring peaks at 109.169 mm at 16.8°: dL/dφ is +6.263 mm/rad at rest
+/// and −4.708 mm/rad at contact. A shoe held back by that peak stays off the drum above the
+/// contact speed the spring's length at contact gives (1738 rpm against 1820 rpm to pass the
+/// peak). Refused, with the rate at contact.
+#[test]
+fn a_spring_that_stretches_most_before_contact_is_refused() {
+    let e = Clutch::new(ClutchParams {
+        spring_extension: SpringExtension::Linkage(super::clutch::Linkage {
+            own_anchor: 60.72e-3,
+            neighbour_anchor: 46.48e-3,
+            pin_to_neighbour_anchor: 94.26e-3,
+            rest_length: 108.25e-3,
+        }),
+        body_clearance: 21.55e-3,
+        lining_gap: 14.55e-3,
+        lining_start: 50f64.to_radians(),
+        lining_end: 165.66f64.to_radians(),
+        ..ClutchParams::paper()
+    })
+    .expect_err("a spring that peaks mid-swing")
+    .to_string();
+    assert!(
+        e.contains("(dL/dφ = -4.708 mm/rad at a swing of 29.341° of the 29.341° to contact"),
+        "{e}"
+    );
+}
+
+/// The shoe's own geometry, each rule on both sides of its edge (the source's clutch
+/// otherwise). The centrifugal force acts along O→centre of mass, so its arm about the pin A is
+/// a·sin ψ ≤ a = 46 mm (the source's c = 39.516 mm is ψ = 59.21°); the centre of mass lies
+/// inside the 72.5 mm drum; three linings fit around the drum when each spans at most 120°.
+#[test]
+fn a_shoe_fits_its_pin_its_drum_and_its_neighbours() {
+    let build = |f: &dyn Fn(&mut ClutchParams)| {
+        let mut p = ClutchParams::paper();
+        f(&mut p);
+        Clutch::new(p).map(|_| ()).map_err(|e| e.to_string())
+    };
+    assert_eq!(build(&|p| p.centrifugal_arm = 46e-3), Ok(()));
+    let e = build(&|p| p.centrifugal_arm = 46.001e-3).expect_err("c > a");
+    assert!(
+        e.contains("centrifugal_arm_mm") && e.contains("at most pin_radius_mm = 46"),
+        "{e}"
+    );
+    assert_eq!(build(&|p| p.shoe_cm_radius = 72.499e-3), Ok(()));
+    let e = build(&|p| p.shoe_cm_radius = 72.5e-3).expect_err("r_cm = r");
+    assert!(
+        e.contains("shoe_cm_radius_mm") && e.contains("smaller than drum_radius_mm = 72.5"),
+        "{e}"
+    );
+    assert_eq!(build(&|p| p.lining_end = 153f64.to_radians()), Ok(()));
+    let e = build(&|p| p.lining_end = 153.001f64.to_radians()).expect_err("overlap");
+    assert!(
+        e.contains("at most lining_start_deg + 360°/shoes = 33 + 120 = 153"),
+        "{e}"
+    );
+    // Four shoes leave 90° each: the source's 60° linings fit, 93° do not.
+    assert_eq!(build(&|p| p.shoes = 4), Ok(()));
+    let e = build(&|p| {
+        p.shoes = 4;
+        p.lining_start = 0.0;
+    })
+    .expect_err("overlap");
+    assert!(e.contains("0 + 90 = 90 (the 4 linings overlap)"), "{e}");
 }
