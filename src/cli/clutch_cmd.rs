@@ -81,7 +81,7 @@ fn characteristic(clutch: &Clutch, rpms: &[f64]) -> Characteristic {
 }
 
 pub fn run(args: &ClutchArgs) -> anyhow::Result<()> {
-    let scenario = args.set.load(&args.scene)?;
+    let scenario = args.set.load_warn(&args.scene, false)?;
     let rpms = parse_values(&args.rpm, "--rpm")?;
     if let Some(bad) = rpms.iter().find(|v| **v < 0.0) {
         return Err(super::UsageError(format!("--rpm: speeds must be >= 0, got {bad}")).into());

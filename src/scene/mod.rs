@@ -179,6 +179,9 @@ impl Scenario {
         let mut scenario = validate(raw, &ck, overrides)?;
         scenario.defaults = defaulted_tables(&table, &scenario);
         scenario.warnings = coupled_geometry_warnings(&table, &ck);
+        scenario
+            .warnings
+            .extend(spring_arm_warning(&table, &ck, &scenario.system.clutch));
         if let crate::physics::Drive::Cycle(c) = &scenario.system.drive {
             scenario.warnings.extend(cycle::trace_warnings(&c.trace));
         }
@@ -530,6 +533,42 @@ pub const COUPLED_KEYS: [(&str, &[&str]); 3] = [
     ),
     ("shoes", &["lining_start_deg", "lining_end_deg", "linkage"]),
 ];
+
+/// A scene's own linkage with spring arms that do not fit it. The linkage fixes the spring's
+/// line, so its arm by virtual work, dL/dφ at rest, is r_s1 − r_s2 (49.768 mm for the source's
+/// linkage and arms); the moments use the arms as given, which do not follow a changed linkage.
+fn spring_arm_warning(
+    table: &toml::Table,
+    ck: &Checker,
+    clutch: &crate::physics::Clutch,
+) -> Option<String> {
+    let given = table
+        .get("clutch")
+        .and_then(|c| c.as_table())
+        .is_some_and(|c| c.contains_key("linkage"));
+    let linkage = clutch.linkage().filter(|_| given)?;
+    let p = clutch.params();
+    let arms = (p.spring_arm_own - p.spring_arm_neighbour) * p.geo_scale;
+    let rate = linkage.stretch_rate(0.0);
+    if (rate - arms).abs() <= 0.01 * rate.abs() {
+        return None;
+    }
+    let at = match ck.spans.line("clutch.linkage") {
+        Some(l) => format!("{}:{l}", ck.path.display()),
+        None => format!("{} (--set)", ck.path.display()),
+    };
+    let remedy = if p.geo_scale != 1.0 && !p.corrections.scaled_linkage {
+        "geo_scale scales the arms but not the linkage: [clutch.corrections] scaled_linkage = true scales both"
+    } else {
+        "give arms whose difference is its dL/dφ"
+    };
+    Some(format!(
+        "{at}: [clutch.linkage] stretches the spring by dL/dφ = {:.3} mm per radian at rest, but spring_arm_own_mm − spring_arm_neighbour_mm gives {:.3} mm (at geo_scale {}): the spring's moment uses the arms, which do not follow the linkage; {remedy}",
+        crate::units::m_to_mm(rate),
+        crate::units::m_to_mm(arms),
+        crate::units::fmt_num(p.geo_scale)
+    ))
+}
 
 fn coupled_geometry_warnings(table: &toml::Table, ck: &Checker) -> Vec<String> {
     let Some(clutch) = table.get("clutch").and_then(|c| c.as_table()) else {

@@ -402,3 +402,66 @@ fn bad_thermal_tables_name_the_key_line_and_rule() {
         "{e}"
     );
 }
+
+/// The spring's arm by virtual work is the linkage's dL/dφ at rest, built by coordinates
+/// (python3: A = (0, 0), B = (|AB|, 0), S2 where |A S2| and |B S2| meet, S1 at L_A beyond
+/// A→S2 by the spring triangle's angle; a central difference of |S1 S2|, h = 1e-6 rad):
+/// 49.768 mm for the source's linkage (its arms give 50.655 − 0.887 = 49.768 mm), 19.079 mm
+/// with L_A = 30 and L0 = 50 mm, and 44.971 mm for the source's linkage between pins at
+/// geo_scale 0.95, against arms scaled to 47.280 mm.
+#[test]
+fn a_linkage_whose_spring_arms_do_not_fit_it_is_warned_of() {
+    let linkage = "[clutch.linkage]\nown_anchor_mm = 52\nneighbour_anchor_mm = 12.5\npin_to_neighbour_anchor_mm = 71\nrest_length_mm = 38\n";
+    let warned = |text: &str, sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = Scenario::parse(Path::new("t.toml"), text, &sets).expect("valid");
+        s.warnings
+            .into_iter()
+            .filter(|w| w.contains("spring_arm_own_mm − spring_arm_neighbour_mm"))
+            .collect::<Vec<_>>()
+    };
+    assert!(warned(linkage, &[]).is_empty());
+    // A scene that gives no linkage keeps the source's, unwarned: the source's own convention
+    // (its grid scales the clutch but not the linkage).
+    assert!(warned("", &["clutch.geo_scale=0.95"]).is_empty());
+    let w = warned(
+        linkage,
+        &[
+            "clutch.linkage.own_anchor_mm=30",
+            "clutch.linkage.rest_length_mm=50",
+        ],
+    );
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("t.toml:1: [clutch.linkage] stretches the spring by dL/dφ = 19.079 mm per radian at rest, but spring_arm_own_mm − spring_arm_neighbour_mm gives 49.768 mm (at geo_scale 1)"),
+        "{}",
+        w[0]
+    );
+    assert!(
+        w[0].ends_with("give arms whose difference is its dL/dφ"),
+        "{}",
+        w[0]
+    );
+    let w = warned(linkage, &["clutch.geo_scale=0.95"]);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("dL/dφ = 44.971 mm per radian at rest") && w[0].contains("gives 47.280 mm"),
+        "{}",
+        w[0]
+    );
+    assert!(
+        w[0].ends_with("scaled_linkage = true scales both"),
+        "{}",
+        w[0]
+    );
+    assert!(
+        warned(
+            linkage,
+            &[
+                "clutch.geo_scale=0.95",
+                "clutch.corrections.scaled_linkage=true"
+            ]
+        )
+        .is_empty()
+    );
+}
