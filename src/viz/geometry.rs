@@ -81,7 +81,9 @@ impl ClutchDrawing {
             lining: (p.lining_start, p.lining_end),
             body_outer: m_to_mm((p.drum_radius - p.body_clearance) * g),
             lining_outer: m_to_mm((p.drum_radius - p.lining_gap) * g),
-            cm_angle: (c / cm_radius).clamp(-1.0, 1.0).asin(),
+            // The centrifugal force acts along O→centre of mass, and its arm about the pin is
+            // c = a·sin ψ (the clutch refuses c > a).
+            cm_angle: (c / a).clamp(-1.0, 1.0).asin(),
             cm_radius,
             contact_rotation: clutch.contact_rotation(),
             max_pressure_angle: clutch.max_pressure_angle(),
@@ -352,6 +354,22 @@ mod tests {
                     "{name}, φ = {phi}: {len} mm, not {want}"
                 );
             }
+        }
+    }
+
+    /// The drawn centre of mass sits where the centrifugal force's line, from O through it,
+    /// passes the pin at the arm c: 39.516 mm for the source's shoe (it was drawn at 38.9 mm).
+    #[test]
+    fn the_centre_of_mass_is_drawn_at_the_centrifugal_arm_from_the_pin() {
+        for (name, clutch) in clutches() {
+            let d = ClutchDrawing::new(&clutch);
+            let cm = d.centre_of_mass(0, 0.0);
+            let pin = polar(d.pin_radius, d.pin_angle(0));
+            // |pin × cm|/|cm|: the distance from the pin to the line O→cm.
+            let arm = (pin[0] * cm[1] - pin[1] * cm[0]).abs() / cm[0].hypot(cm[1]);
+            let c = 39.516 * clutch.params().geo_scale;
+            assert!((arm - c).abs() < 1e-9, "{name}: {arm} mm, not {c}");
+            assert!((cm[0].hypot(cm[1]) - d.cm_radius).abs() < 1e-9, "{name}");
         }
     }
 
