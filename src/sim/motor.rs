@@ -14,7 +14,8 @@ pub(super) enum MotorGuard {
     Up,
     /// The input speed falls to the segment below.
     Down,
-    /// The input speed passes the top of the map: the end of the operating range.
+    /// The input speed passes the top of the map, either way round (a vehicle rolling back
+    /// turns the motor backwards): the end of the operating range.
     Top,
 }
 
@@ -44,7 +45,9 @@ impl MotorGuard {
             MotorGuard::Down if ctx.motor_segment > 0 => {
                 w1 - ctx.motor_segment as f64 * map.spacing
             }
-            MotorGuard::Top => map.max_speed() - w1,
+            // |ω1|: the map's top bounds a motor turned backwards too (the kink at ω1 = 0 lies
+            // a whole top speed from the guard's zero).
+            MotorGuard::Top => map.max_speed() - w1.abs(),
             _ => f64::INFINITY,
         }
     }
@@ -54,10 +57,12 @@ impl MotorGuard {
             MotorGuard::Up => out.ctx.motor_segment += 1,
             MotorGuard::Down => out.ctx.motor_segment -= 1,
             MotorGuard::Top => {
-                out.event = Some((
-                    EventKind::OperatingLimit,
-                    "the input speed passes the top of the motor map".into(),
-                ));
+                let what = if out.y[st::OMEGA1] < 0.0 {
+                    "the input shaft, turned backwards, passes the top speed of the motor map"
+                } else {
+                    "the input speed passes the top of the motor map"
+                };
+                out.event = Some((EventKind::OperatingLimit, what.into()));
                 out.stop = Some(StopReason::OperatingRange);
             }
         }

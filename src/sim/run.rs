@@ -530,10 +530,14 @@ impl Run<'_> {
             let volume = y[st::WEAR];
             let (max_depth, max_depth_angle) = max_wear_depth(clutch, volume);
             let runs_to_limit = t.wear.wear_limit / max_depth;
-            let life = (max_depth > 0.0).then_some(match &cycle {
-                Some(c) => WearLife::Distance(c.distance * runs_to_limit),
-                None => WearLife::Launches(runs_to_limit),
-            });
+            // A life in distance needs a ride that goes forward: one that ends behind its
+            // start (rolled back down a hill) has no distance to count the wear against.
+            let life = match &cycle {
+                _ if max_depth <= 0.0 => None,
+                Some(c) if c.distance > 0.0 => Some(WearLife::Distance(c.distance * runs_to_limit)),
+                Some(_) => None,
+                None => Some(WearLife::Launches(runs_to_limit)),
+            };
             WearSummary {
                 volume,
                 max_depth,

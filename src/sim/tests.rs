@@ -1230,16 +1230,18 @@ fn a_lock_up_at_the_instant_of_a_load_step() {
     assert!(r.energy.closes(), "{:?}", r.energy);
 }
 
-/// Nothing holds a vehicle but its brake and its rolling resistance: on a 30° hill with a
-/// 100 N·m brake (the grade pulls 232 N·m at the wheel) the scooter rolls back at every stop,
-/// the run says for how long, its speeds go negative only then, and the balance closes.
+/// Nothing holds a vehicle but its brake and its rolling resistance: on a 15° hill with a
+/// 100 N·m brake (the grade pulls 232·sin 15°/sin 30° = 120 N·m at the wheel) the scooter
+/// rolls back at every stop, the run says for how long, its speeds go negative only then, and
+/// the balance closes. (On 30° it rolled back so fast that the motor passed its map's top
+/// backwards, which now ends the operating range.)
 #[test]
 fn a_grade_the_brake_cannot_hold_rolls_the_vehicle_back() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/wmtc_part1_config_a.toml");
     let s = Scenario::load(
         &path,
         &[
-            "load.grade_deg=30".into(),
+            "load.grade_deg=15".into(),
             "load.brake_max_torque_nm=100".into(),
             "record.rate_hz=2".into(),
         ],
@@ -1255,7 +1257,7 @@ fn a_grade_the_brake_cannot_hold_rolls_the_vehicle_back() {
     // Held by 600 N·m instead, it never rolls back and never turns backwards.
     let held = with(
         "wmtc_part1_config_a.toml",
-        &["load.grade_deg=30", "load.brake_max_torque_nm=600"],
+        &["load.grade_deg=15", "load.brake_max_torque_nm=600"],
     );
     assert_eq!(held.count(EventKind::RollBack), 0, "{:?}", kinds(&held));
 }
@@ -3328,4 +3330,64 @@ fn the_feedforward_asks_for_the_first_gear_inertia_at_rest_and_in_first() {
             "ω1 = {w1}, ω2 = {w2} rad/s: {inertial} N against {want} N"
         );
     }
+}
+
+/// A vehicle too heavy for its hill rolls back and turns the motor backwards. The map's top
+/// speed bounds that too: 300 kg on a 44.9° launch stops at −9500 rpm, where before the motor
+/// ran on to any speed backwards with the map's torque.
+#[test]
+fn a_motor_turned_backwards_past_its_map_ends_the_operating_range() {
+    let s = with_sets(
+        "scooter_config_a.toml",
+        &[
+            "load.grade_deg=44.9",
+            "load.vehicle_mass_kg=300",
+            "sim.duration_s=100",
+        ],
+    );
+    let r = run(&s);
+    let last = r.events.last().expect("events");
+    assert_eq!(last.kind, EventKind::OperatingLimit);
+    assert!(
+        (rad_s_to_rpm(last.input_speed) + 9500.0).abs() < 1e-6,
+        "{}",
+        rad_s_to_rpm(last.input_speed)
+    );
+    assert!(last.detail.contains("turned backwards"), "{}", last.detail);
+    assert!(last.t < 100.0, "{}", last.t);
+}
+
+/// A ride that ends behind its start has no distance to count its wear against: 300 kg up a
+/// 60 % grade at 40 km/h (after 20 s on the flat that engage the clutch) rolls back 4.4 km.
+/// Its wear is real; a life of "−1e4 km" is not, and none is given.
+#[test]
+fn a_ride_that_ends_behind_its_start_has_no_lining_life() {
+    let mut s = with_sets(
+        "wmtc_part1_config_a.toml",
+        &["load.vehicle_mass_kg=300", "sim.duration_s=300"],
+    );
+    let Drive::Cycle(c) = &mut s.system.drive else {
+        panic!("a cycle");
+    };
+    let v = 40.0 / 3.6;
+    let hill = 0.6f64.atan();
+    c.trace = crate::physics::SpeedTrace::new(
+        "hill",
+        &[
+            (0.0, 0.0),
+            (5.0, 0.0),
+            (15.0, v),
+            (20.0, v),
+            (21.0, v),
+            (300.0, v),
+        ],
+    )
+    .and_then(|t| t.with_grades(vec![0.0, 0.0, 0.0, 0.0, hill, hill]))
+    .expect("a trace");
+    let r = run(&s);
+    let ride = r.cycle.as_ref().expect("a ride");
+    assert!(ride.distance < -1e3, "{} m", ride.distance);
+    let wear = r.wear.as_ref().expect("wear");
+    assert!(wear.volume > 0.0, "the clutch slipped on the flat");
+    assert_eq!(wear.life, None);
 }
