@@ -772,6 +772,7 @@ fn the_grade_is_linear_between_the_points() {
     let closed = SpeedTrace::new("closed", &[(0.0, 0.0), (2.0, 3.0), (4.0, 0.0)]).expect("valid");
     assert_eq!(closed.grade_on(0, 1.0), None);
     let graded = closed
+        .clone()
         .with_grades(vec![0.01, 0.03, 0.02])
         .expect("valid grades");
     for (t, want) in [
@@ -783,6 +784,23 @@ fn the_grade_is_linear_between_the_points() {
     ] {
         let g = graded.grade_on(graded.segment(t), t).expect("graded");
         assert!((g - want).abs() < 1e-15, "t = {t} s: {g}, want {want}");
+    }
+    // Grades steeper than neither −45° nor 45° (±100 %): the edge itself is refused, either way.
+    let below = std::f64::consts::FRAC_PI_4.next_down();
+    for g in [below, -below] {
+        assert!(closed.clone().with_grades(vec![0.0, g, 0.0]).is_ok(), "{g}");
+    }
+    for g in [std::f64::consts::FRAC_PI_4, -std::f64::consts::FRAC_PI_4] {
+        let e = closed
+            .clone()
+            .with_grades(vec![0.0, g, 0.0])
+            .expect_err("45° is no road");
+        assert_eq!(e.index, 1);
+        assert!(
+            e.rule.contains("between -100 % and 100 % (45°)"),
+            "{}",
+            e.rule
+        );
     }
 }
 
