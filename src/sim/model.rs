@@ -396,16 +396,26 @@ impl Model<'_> {
     /// pulls the integral back at the tracking time T_t = [`RIDER_TRACKING_S`] (Åström &
     /// Hägglund, *PID Controllers*, §3.5). The integral's rate is continuous where the command
     /// meets its limit, so the limit is met once, not chattered on.
+    ///
+    /// The back-calculation sees the feedforward clamped to [−1, 1]: where the feedforward
+    /// alone is beyond the limit (a brake or motor too weak for the trace), the integral would
+    /// otherwise absorb its excess, wind up the other way and open the throttle when the
+    /// feedforward comes back (a 1 N·m brake rode at full throttle to 81 km/h, 45 km/h ahead
+    /// of the trace). Inside [−1, 1] the rate is the plain back-calculation, bit for bit.
     fn integral_rate(&self, ctx: &Ctx, r: &super::rider::RiderOut) -> f64 {
         if ctx.rider.hold {
             return 0.0;
         }
         let ki = self.cycle().map_or(0.0, |c| c.rider.ki);
         if ctx.rider.saturated == 0 || ki <= 0.0 {
-            r.error
-        } else {
-            r.error + (r.command - r.unsaturated) / (ki * RIDER_TRACKING_S)
+            return r.error;
         }
+        let tracked = if r.feedforward.abs() <= 1.0 {
+            r.unsaturated
+        } else {
+            r.unsaturated - r.feedforward + r.feedforward.clamp(-1.0, 1.0)
+        };
+        r.error + (r.command - tracked) / (ki * RIDER_TRACKING_S)
     }
 }
 

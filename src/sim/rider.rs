@@ -53,6 +53,9 @@ pub(super) struct RiderOut {
     pub error: f64,
     /// The feedforward force at the wheel, N.
     pub ff_force: f64,
+    /// The feedforward's share of the command, u_ff (beyond ±1 where the motor or the brake
+    /// cannot deliver the force).
+    pub feedforward: f64,
     /// The command before saturation.
     pub unsaturated: f64,
     /// The command in [−1, 1].
@@ -211,6 +214,7 @@ impl Model<'_> {
             speed,
             error,
             ff_force,
+            feedforward: ff,
             unsaturated,
             command,
             road_torque,

@@ -3391,3 +3391,34 @@ fn a_ride_that_ends_behind_its_start_has_no_lining_life() {
     assert!(wear.volume > 0.0, "the clutch slipped on the flat");
     assert_eq!(wear.life, None);
 }
+
+/// A brake too weak for the trace (1 N·m at the wheel, the range's floor) asks for a
+/// feedforward of −50 and more: the command sits at full brake. The back-calculation used to
+/// absorb the feedforward's excess into the integral, which then opened the throttle when the
+/// feedforward came back: the scooter rode to 80.9 km/h on a 60 km/h trace, 7.28 km for
+/// 4.07. With the feedforward clamped to [−1, 1] in the back-calculation the top speed is the
+/// trace's (the scooter still cannot slow down: it coasts ahead of the trace, and the summary
+/// says for how long).
+#[test]
+fn a_brake_too_weak_for_the_trace_does_not_wind_the_rider_up() {
+    let s = with_sets(
+        "wmtc_part1_config_a.toml",
+        &["load.brake_max_torque_nm=1", "record.rate_hz=2"],
+    );
+    let (r, sink) = recorded(&s);
+    let top = sink
+        .frames
+        .iter()
+        .filter_map(|f| f.rider.map(|x| x.speed))
+        .fold(0.0, f64::max);
+    assert!(top < 61.0 / 3.6, "top {} km/h", top * 3.6);
+    let c = r.cycle.as_ref().expect("a ride");
+    assert!(
+        c.distance < 1.3 * c.trace_distance,
+        "{} of {} m",
+        c.distance,
+        c.trace_distance
+    );
+    assert!(c.time_missed > 100.0, "{} s off the trace", c.time_missed);
+    assert!(r.energy.closes(), "{:?}", r.energy);
+}
