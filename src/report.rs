@@ -294,6 +294,9 @@ pub struct ThermalReport {
     pub shoe_final_c: f64,
     /// Time the friction interface spent above the lining's rating, s.
     pub time_over_limit_s: f64,
+    /// The most the lining's node ran above the friction interface while slipping, K (0 when
+    /// it never did; above 0.5 K the text summary warns).
+    pub interface_below_lining_k: f64,
 }
 
 /// The `wear` object: how much lining the run wore away, and how long it lasts at that rate.
@@ -521,6 +524,10 @@ pub struct Extra {
     pub speed_per_driven: Option<f64>,
 }
 
+/// Above this, a run whose lining ran hotter than its friction interface says so, K (rounding
+/// at a lock-up, where the heat falls to zero, stays far below it).
+pub const INTERFACE_BELOW_LINING_WARN_K: f64 = 0.5;
+
 /// Up to this many events are listed after a run's summary without `--events`.
 pub const EVENTS_LISTED: usize = 20;
 
@@ -580,6 +587,7 @@ impl RunReport {
                 drum_final_c: k_to_c(t.drum_final),
                 shoe_final_c: k_to_c(t.shoe_final),
                 time_over_limit_s: t.time_over_limit,
+                interface_below_lining_k: t.interface_below_lining,
             }),
             wear: s.wear.map(|w| {
                 let (mut life_launches, mut life_km) = (None, None);
@@ -745,6 +753,12 @@ impl RunReport {
             out += &format!(
                 "; interface over the lining's rated temperature for {:.1} s",
                 t.time_over_limit_s
+            );
+        }
+        if t.interface_below_lining_k > INTERFACE_BELOW_LINING_WARN_K {
+            out += &format!(
+                "\nwarning: the lining ran up to {:.1} K above the friction interface while slipping, where the heat is made: the interface model follows the drum's share of the heat (heat_to_drum_fraction), so the interface's peak, its rating and the wear read there are too low",
+                t.interface_below_lining_k
             );
         }
         out += &format!(

@@ -613,6 +613,11 @@ pub struct ThermalSummary {
     pub shoe_final: f64,
     /// Time the friction interface spent above the lining's rated temperature, s.
     pub time_over_limit: f64,
+    /// The most the lining's node ran above the friction interface while slipping (at step
+    /// ends), K; 0 when it never did. The heat is made at the interface, so a lining above it
+    /// means the interface model, which follows the drum's side of the heat, does not hold
+    /// (a `heat_to_drum_fraction` far below the effusivity split).
+    pub interface_below_lining: f64,
 }
 
 /// How much lining the run wore away. SI units.

@@ -74,6 +74,7 @@ pub fn simulate(
         roll_back_time: 0.0,
         max_error: 0.0,
         peaks,
+        interface_below_lining: 0.0,
         shift_heat_from: None,
         shifts: ShiftTracker::default(),
         lap_ends: Vec::new(),
@@ -400,6 +401,8 @@ struct Run<'a> {
     max_error: f64,
     /// Highest drum, lining and interface temperatures seen, K.
     peaks: (f64, f64, f64),
+    /// The most the lining's node ran above the friction interface while slipping, K.
+    interface_below_lining: f64,
     /// The clutch heat at the last upshift start, J.
     shift_heat_from: Option<f64>,
     /// The shifts' durations and acceleration steps so far.
@@ -523,6 +526,7 @@ impl Run<'_> {
                 shoe_final: ts,
                 time_over_limit: self
                     .time_between(EventKind::LiningOverTemperature, EventKind::LiningCooled),
+                interface_below_lining: self.interface_below_lining,
             }
         });
         let wear = self.model.sys.thermal.as_ref().map(|t| {
@@ -940,6 +944,11 @@ impl Run<'_> {
                 slip_heat(step.t1(), y)
             };
             let ti = m.interface_temperature(y, p);
+            // The heat is made at the interface and flows into the lining: a lining's node
+            // above it means the interface model (the drum's side of the heat) does not hold.
+            if p > 0.0 {
+                self.interface_below_lining = self.interface_below_lining.max(y[st::LINING_T] - ti);
+            }
             let node_max = |turned: bool, i: usize| {
                 if turned {
                     interior_max(|t| step.component_at(i, t), step.t0, step.t1())

@@ -3422,3 +3422,31 @@ fn a_brake_too_weak_for_the_trace_does_not_wind_the_rider_up() {
     assert!(c.time_missed > 100.0, "{} s off the trace", c.time_missed);
     assert!(r.energy.closes(), "{:?}", r.energy);
 }
+
+/// The heat is made at the friction interface and flows into the lining, so a lining's node
+/// hotter than the interface means the interface model (the drum's share of the heat on the
+/// drum's temperature) does not hold. With the effusivity split (93.6 % to the drum) it never
+/// happens on the shipped scenes; sending 30 % to the drum, WMTC part 1 has the lining 90 K
+/// above the interface (an independent check found it), and the run says so.
+#[test]
+fn a_lining_hotter_than_its_interface_is_reported() {
+    let cold = run(&scene("wmtc_part1_config_a.toml"));
+    assert_eq!(cold.thermal.expect("thermal").interface_below_lining, 0.0);
+    let s = with_sets(
+        "wmtc_part1_config_a.toml",
+        &["thermal.heat_to_drum_fraction=0.3"],
+    );
+    let r = run(&s);
+    let below = r.thermal.expect("thermal").interface_below_lining;
+    assert!(below > 80.0 && below < 100.0, "{below} K");
+    let text = crate::report::RunReport::new(&s, &r).text(false);
+    assert!(
+        text.contains(&format!(
+            "warning: the lining ran up to {below:.1} K above the friction interface"
+        )),
+        "{text}"
+    );
+    let quiet =
+        crate::report::RunReport::new(&scene("wmtc_part1_config_a.toml"), &cold).text(false);
+    assert!(!quiet.contains("above the friction interface"), "{quiet}");
+}
