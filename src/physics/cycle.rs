@@ -15,8 +15,8 @@
 //! ```
 //!
 //! While u saturates the integral is pulled back by back-calculation (anti-windup, tracking
-//! time 1 s), with the feedforward clamped to [−1, 1] so that a feedforward the motor or the
-//! brake cannot deliver does not wind it up; it is reset when the vehicle stops. While the trace stands still, the rider brakes fully to rest and
+//! time 1 s), by the feedback's share of the excess only, so that a feedforward the motor or
+//! the brake cannot deliver does not wind it up; it is reset when the vehicle stops. While the trace stands still, the rider brakes fully to rest and
 //! holds the brake (no creep at a stop); it lets go when the trace moves.
 //!
 //! M_eq = (I1·n_eff² + I2·n2²)/r_r² is the model's own inertia referred to the wheel, so the

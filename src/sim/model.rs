@@ -397,11 +397,15 @@ impl Model<'_> {
     /// Hägglund, *PID Controllers*, §3.5). The integral's rate is continuous where the command
     /// meets its limit, so the limit is met once, not chattered on.
     ///
-    /// The back-calculation sees the feedforward clamped to [−1, 1]: where the feedforward
-    /// alone is beyond the limit (a brake or motor too weak for the trace), the integral would
-    /// otherwise absorb its excess, wind up the other way and open the throttle when the
-    /// feedforward comes back (a 1 N·m brake rode at full throttle to 81 km/h, 45 km/h ahead
-    /// of the trace). Inside [−1, 1] the rate is the plain back-calculation, bit for bit.
+    /// Where the feedforward alone is beyond the limit the command sits at (a brake or motor
+    /// too weak for the trace), the plain back-calculation would pull the integral until it
+    /// cancelled the feedforward's excess: it wound up the other way and opened the throttle
+    /// when the feedforward came back (a 1 N·m brake rode at full throttle to 81 km/h, 45 km/h
+    /// ahead of the trace). There it pulls back only the feedback's share of the excess,
+    /// clamp(s·(u_unsat − u_ff), 0, s·(u_unsat − u)) with s the saturated side. That share is
+    /// the whole excess where s·u_ff = 1, so the rate is continuous across that boundary, and
+    /// zero with the excess at the saturation guards, so they cannot chatter. Where
+    /// s·u_ff ≤ 1 (every shipped ride) the rate is the plain one, bit for bit.
     fn integral_rate(&self, ctx: &Ctx, r: &super::rider::RiderOut) -> f64 {
         if ctx.rider.hold {
             return 0.0;
@@ -410,12 +414,13 @@ impl Model<'_> {
         if ctx.rider.saturated == 0 || ki <= 0.0 {
             return r.error;
         }
-        let tracked = if r.feedforward.abs() <= 1.0 {
-            r.unsaturated
-        } else {
-            r.unsaturated - r.feedforward + r.feedforward.clamp(-1.0, 1.0)
-        };
-        r.error + (r.command - tracked) / (ki * RIDER_TRACKING_S)
+        let side = f64::from(ctx.rider.saturated);
+        if side * r.feedforward <= 1.0 {
+            return r.error + (r.command - r.unsaturated) / (ki * RIDER_TRACKING_S);
+        }
+        let excess = (side * (r.unsaturated - r.command)).max(0.0);
+        let feedback = side * (r.unsaturated - r.feedforward);
+        r.error - side * feedback.clamp(0.0, excess) / (ki * RIDER_TRACKING_S)
     }
 }
 

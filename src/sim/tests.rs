@@ -3396,7 +3396,7 @@ fn a_ride_that_ends_behind_its_start_has_no_lining_life() {
 /// feedforward of −50 and more: the command sits at full brake. The back-calculation used to
 /// absorb the feedforward's excess into the integral, which then opened the throttle when the
 /// feedforward came back: the scooter rode to 80.9 km/h on a 60 km/h trace, 7.28 km for
-/// 4.07. With the feedforward clamped to [−1, 1] in the back-calculation the top speed is the
+/// 4.07. With only the feedback's share of the excess pulled back, the top speed is the
 /// trace's (the scooter still cannot slow down: it coasts ahead of the trace, and the summary
 /// says for how long).
 #[test]
@@ -3449,4 +3449,25 @@ fn a_lining_hotter_than_its_interface_is_reported() {
     let quiet =
         crate::report::RunReport::new(&scene("wmtc_part1_config_a.toml"), &cold).text(false);
     assert!(!quiet.contains("above the friction interface"), "{quiet}");
+}
+
+/// The feedforward beyond the limit on the other side of the one the command saturates at: a
+/// 5000 kg scooter far behind WMTC part 2 is at full throttle while the feedforward asks the
+/// brake for more than it has. A back-calculation that clamped the feedforward was not zero
+/// where the command met its limit, and the saturation and its release undid each other at
+/// one instant for ever (random overrides, seed 23). The rate pulls back the feedback's share
+/// of the excess, which is zero there.
+#[test]
+fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
+    let s = with_sets(
+        "wmtc_part2_config_b.toml",
+        &[
+            "load.vehicle_mass_kg=5000",
+            "clutch.mu_dynamic=0.06754587233859953",
+            "sim.duration_s=60",
+        ],
+    );
+    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("settles");
+    assert!(r.count(EventKind::TraceMissStart) > 0, "{:?}", kinds(&r));
+    assert!(r.energy.closes(), "{:?}", r.energy);
 }
