@@ -803,6 +803,21 @@ impl Run<'_> {
             &lp.spent,
             lp.tracing.then_some(&mut lp.root_trace),
         );
+        // The same for the step cut at a crossing: a reversal hidden before the first guard
+        // that crosses (a rider's or the motor's, with the slip through zero and back before
+        // it) leaves the cut step with less heat than it started with. It is retried at half
+        // the cut's length, from the guards as they were.
+        if let Some((t_root, _)) = crossing {
+            let mut cut = step;
+            cut.truncate(t_root);
+            if hides_a_reversal(q0, cut.y1[st::CLUTCH_HEAT], t_root - step.t0) {
+                lp.g0 = g_start;
+                lp.root_trace.clear();
+                self.steps -= 1;
+                lp.stepper.control().refuse_last(0.5 * (t_root - step.t0));
+                return Ok(None);
+            }
+        }
         if lp.tracing {
             let attempts = lp.stepper.control().attempts.as_mut().map(std::mem::take);
             self.trace_step(

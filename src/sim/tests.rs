@@ -3471,3 +3471,30 @@ fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
     assert!(r.count(EventKind::TraceMissStart) > 0, "{:?}", kinds(&r));
     assert!(r.energy.closes(), "{:?}", r.energy);
 }
+
+/// A slip reversal hidden before the first guard that crosses in a step: random overrides
+/// (seed 29) put a 50 times heavier drum and 1.7 g under WMTC part 2, and at 163.49 s a step
+/// whose slip went through zero and back was cut at another guard's root. The cut step had
+/// less clutch heat than it started with, and the run stopped on the invariant ("its slip
+/// direction is not the slip's"). It is retried at half the cut like a step with no crossing,
+/// and the lock-up is found at 163.29 s.
+#[test]
+fn a_reversal_hidden_before_another_guard_is_found() {
+    let s = with_sets(
+        "wmtc_part2_config_b.toml",
+        &[
+            "thermal.contact_conductance_w_per_k=0.00010552856969129637",
+            "clutch.drum_inertia_kg_m2=0.1427797972456078",
+            "load.gravity_m_s2=16.906727104943506",
+            "sim.duration_s=170",
+        ],
+    );
+    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("no invariant broken");
+    let lock = r
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::LockUp && e.t > 160.0)
+        .expect("the lock-up after 160 s");
+    assert!((lock.t - 163.29).abs() < 0.01, "{}", lock.t);
+    assert!(r.energy.closes(), "{:?}", r.energy);
+}
