@@ -225,6 +225,7 @@ pub(super) fn drive(
     if let Some(i) = g.driven_inertia_kg_m2 {
         gearbox.driven_inertia = i;
     }
+    check_clutch_halves(&gearbox, g, clutch, config, ck)?;
     gearbox
         .check()
         .map_err(|e| ck.error("gearbox", e.key, ck.out_of_range(e.value, &e.allowed)))?;
@@ -235,6 +236,48 @@ pub(super) fn drive(
         duration,
         inertia,
     })
+}
+
+/// A shaft's inertia, where the scene gives it, is the whole shaft's, so at least that of the
+/// clutch half it carries: the shoe carrier with its shoes on the input shaft in
+/// Configuration A (the drum on the driven one), the other way round in B. Below it the shaft
+/// is lighter than its own part of the clutch (a driven shaft of 1e-5 kg·m² under a vehicle
+/// also made the ride so stiff that it stopped on the step limit after 85 s).
+fn check_clutch_halves(
+    gearbox: &Gearbox,
+    g: &RawGearbox,
+    clutch: &crate::physics::Clutch,
+    config: Configuration,
+    ck: &Checker,
+) -> Result<(), SceneError> {
+    let carrier = (clutch.carrier_inertia(), "shoe carrier with its shoes");
+    let drum = (clutch.params().drum_inertia, "drum");
+    let (on_input, on_driven) = match config {
+        Configuration::A => (carrier, drum),
+        Configuration::B => (drum, carrier),
+    };
+    for (given, key, value, (half, what)) in [
+        (
+            g.input_inertia_kg_m2.is_some(),
+            "input_inertia_kg_m2",
+            gearbox.input_inertia,
+            on_input,
+        ),
+        (
+            g.driven_inertia_kg_m2.is_some(),
+            "driven_inertia_kg_m2",
+            gearbox.driven_inertia,
+            on_driven,
+        ),
+    ] {
+        if given && value < half {
+            let allowed = format!(
+                "at least {half:.4e} kg·m², the {what}, which this shaft carries in Configuration {config:?} (a shaft's inertia includes its clutch half)"
+            );
+            return Err(ck.error("gearbox", key, ck.out_of_range(value, &allowed)));
+        }
+    }
+    Ok(())
 }
 
 fn phases_of(phases: &[RawPhase], ck: &Checker) -> Result<(Drive, f64), SceneError> {

@@ -465,3 +465,46 @@ fn a_linkage_whose_spring_arms_do_not_fit_it_is_warned_of() {
         .is_empty()
     );
 }
+
+/// A shaft's given inertia includes its clutch half, so it is at least that half's: in A the
+/// shoe carrier with its shoes on the input shaft, 0.5e-3 + 3·0.1·0.046696² = 1.1542e-3 kg·m²
+/// (the shoes' r_cm = 46.696 mm), and the 2.8e-3 kg·m² drum on the driven one; in B the other
+/// way round. Each side of each edge.
+#[test]
+fn a_given_shaft_inertia_carries_its_clutch_half() {
+    let carrier = 0.5e-3 + 3.0 * 0.1 * 0.046696f64.powi(2);
+    let at = |config: &str, key: &str, value: f64| {
+        let text = format!(
+            "[clutch]\nshoe_mass_kg = 0.1\n[gearbox]\nconfiguration = \"{config}\"\n{key} = {value:e}\n"
+        );
+        parse(&text).map(|_| ()).map_err(|e| e.to_string())
+    };
+    for (config, key, half, what) in [
+        (
+            "A",
+            "input_inertia_kg_m2",
+            carrier,
+            "the shoe carrier with its shoes",
+        ),
+        ("A", "driven_inertia_kg_m2", 2.8e-3, "the drum"),
+        ("B", "input_inertia_kg_m2", 2.8e-3, "the drum"),
+        (
+            "B",
+            "driven_inertia_kg_m2",
+            carrier,
+            "the shoe carrier with its shoes",
+        ),
+    ] {
+        assert_eq!(
+            at(config, key, half * (1.0 + 1e-9)),
+            Ok(()),
+            "{config} {key}"
+        );
+        let e = at(config, key, half * (1.0 - 1e-6)).expect_err("lighter than its half");
+        assert!(
+            e.contains(&format!("gearbox.{key}"))
+                && e.contains(&format!("allowed at least {half:.4e} kg·m², {what}, which this shaft carries in Configuration {config}")),
+            "{e}"
+        );
+    }
+}
