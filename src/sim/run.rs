@@ -1405,19 +1405,23 @@ mod tests {
     }
 
     /// A node past 1500 °C (1773.15 K) leaves the thermal model: the drum or the shoes at
-    /// 1800 K stop the run with its reason, at 1700 K the run goes on. (The interface, hotter
-    /// than the drum, usually says so first; the shoes are a node of their own.)
+    /// 1800 K, or one ulp above 1773.15 K, stop the run with its reason; at 1700 K, or at
+    /// 1773.15 K itself, the run goes on. (The interface, hotter than the drum, usually says
+    /// so first; the shoes are a node of their own.)
     #[test]
     fn a_node_past_1500_c_leaves_the_model() {
         let y0 = [0.0; st::N];
         for i in [st::DRUM_T, st::LINING_T] {
             let at = |k: f64| step_to(&y0, i, k);
-            let e = check_invariants(&y0, &at(1800.0), false).expect_err("melts");
-            assert!(
-                matches!(&e, SimError::OutsideModel { what, .. } if what.contains("1500 °C")),
-                "{e:?}"
-            );
+            for k in [1800.0, 1773.15f64.next_up()] {
+                let e = check_invariants(&y0, &at(k), false).expect_err("melts");
+                assert!(
+                    matches!(&e, SimError::OutsideModel { what, .. } if what.contains("1500 °C")),
+                    "{e:?}"
+                );
+            }
             check_invariants(&y0, &at(1700.0), false).expect("below 1500 °C");
+            check_invariants(&y0, &at(1773.15), false).expect("at 1500 °C");
         }
     }
 
