@@ -225,10 +225,11 @@ pub(super) fn drive(
     if let Some(i) = g.driven_inertia_kg_m2 {
         gearbox.driven_inertia = i;
     }
-    check_clutch_halves(&gearbox, g, clutch, config, ck)?;
+    // Each key's own range first, then the rule between it and the clutch.
     gearbox
         .check()
         .map_err(|e| ck.error("gearbox", e.key, ck.out_of_range(e.value, &e.allowed)))?;
+    check_clutch_halves(&gearbox, g, clutch, config, ck)?;
     Ok(DriveTables {
         config,
         gearbox,
