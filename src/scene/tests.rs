@@ -508,3 +508,19 @@ fn a_given_shaft_inertia_carries_its_clutch_half() {
         );
     }
 }
+
+/// The wear law's doubling interval from 2 K: at 1 K the factor 2^((T_i − T_ref)/ΔT)
+/// overflowed before the interface reached 1500 °C, and a launch with a 1.4 N spring and
+/// n2 = 0.26 (random overrides, seed 47) ended on a non-finite wear volume at 87 s.
+#[test]
+fn the_wear_doubles_no_faster_than_every_2_k() {
+    let at = |d: f64| parse(&format!("[wear]\ndoubling_per_k = {d}\n")).map(|_| ());
+    assert!(at(2.0).is_ok());
+    let e = at(1.999).expect_err("too fast").to_string();
+    assert!(
+        e.contains(
+            "wear.doubling_per_k: 1.999 is out of range: allowed 2 <= doubling_per_k <= 1000"
+        ),
+        "{e}"
+    );
+}

@@ -81,7 +81,11 @@ const LINING_THICKNESS_MM: Limit = Limit::new("lining_thickness_mm", Closed(0.1)
 const SPECIFIC_WEAR_MM3_PER_J: Limit =
     Limit::new("specific_wear_mm3_per_j", Closed(0.0), Closed(1.0));
 const REFERENCE_C: Limit = Limit::new("reference_c", Closed(-40.0), Closed(1000.0));
-const DOUBLING_PER_K: Limit = Limit::new("doubling_per_k", Closed(1.0), Closed(1000.0));
+/// Real linings double their wear every 15 to 30 K (docs/thermal.md §7). Below about 1.5 K
+/// the factor 2^((T_i − T_ref)/ΔT) overflows f64 before the interface reaches the model's
+/// 1500 °C end (1540 K above the lowest reference, −40 °C: 2^1027 at 1.5 K), and a run ended
+/// on a non-finite wear volume instead; from 2 K it stays below 2^770.
+const DOUBLING_PER_K: Limit = Limit::new("doubling_per_k", Closed(2.0), Closed(1000.0));
 
 /// A specific heat, J/(kg·K): every solid is between 100 (lead) and 2000 (plastics).
 const fn specific_heat(key: &'static str) -> Limit {

@@ -47,7 +47,7 @@ ANY = [
     ("thermal.drum_cooling_still_w_per_k", 0, 100, "log0"),
     ("thermal.shoe_cooling_still_w_per_k", 0, 100, "log0"),
     ("wear.specific_wear_mm3_per_j", 0, 1, "log0"),
-    ("wear.doubling_per_k", 1, 1000, "log"),
+    ("wear.doubling_per_k", 2, 1000, "log"),
 ]
 VEHICLE_KEYS = [
     ("load.vehicle_mass_kg", 10, 5000, "log"),
