@@ -978,4 +978,21 @@ fn a_shoe_fits_its_pin_its_drum_and_its_neighbours() {
     })
     .expect_err("overlap");
     assert!(e.contains("0 + 90 = 90 (the 4 linings overlap)"), "{e}");
+    // Seven shoes leave 51.4° each: the source's 60° linings fit six at most (360°/6 = 60°),
+    // which is what the shoe count is told.
+    let p = ClutchParams {
+        shoes: 7,
+        ..ClutchParams::paper()
+    };
+    match Clutch::new(p) {
+        Err(super::clutch::ClutchError::Relation { bounds }) => {
+            let shoes = bounds
+                .iter()
+                .find(|b| b.0 == "shoes")
+                .expect("the shoes' bound");
+            assert_eq!(shoes.1, 7.0);
+            assert_eq!(shoes.2, "at most 6 for linings of 60 each (360°/6 = 60)");
+        }
+        other => panic!("{other:?}"),
+    }
 }
