@@ -424,35 +424,24 @@ fn a_linkage_whose_spring_arms_do_not_fit_it_is_warned_of() {
     // A scene that gives no linkage keeps the source's, unwarned: the source's own convention
     // (its grid scales the clutch but not the linkage).
     assert!(warned("", &["clutch.geo_scale=0.95"]).is_empty());
-    let w = warned(
-        linkage,
+    // The one warning of a run, which starts with `head` and ends with `tail`.
+    let one = |sets: &[&str], head: &str, tail: &str| {
+        let w = warned(linkage, sets);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with(head) && w[0].ends_with(tail), "{}", w[0]);
+    };
+    one(
         &[
             "clutch.linkage.own_anchor_mm=30",
             "clutch.linkage.rest_length_mm=50",
         ],
+        "t.toml:1: [clutch.linkage] stretches the spring by dL/dφ = 19.079 mm per radian at rest, but spring_arm_own_mm − spring_arm_neighbour_mm gives 49.768 mm (at geo_scale 1)",
+        "give arms whose difference is its dL/dφ",
     );
-    assert_eq!(w.len(), 1, "{w:?}");
-    assert!(
-        w[0].starts_with("t.toml:1: [clutch.linkage] stretches the spring by dL/dφ = 19.079 mm per radian at rest, but spring_arm_own_mm − spring_arm_neighbour_mm gives 49.768 mm (at geo_scale 1)"),
-        "{}",
-        w[0]
-    );
-    assert!(
-        w[0].ends_with("give arms whose difference is its dL/dφ"),
-        "{}",
-        w[0]
-    );
-    let w = warned(linkage, &["clutch.geo_scale=0.95"]);
-    assert_eq!(w.len(), 1, "{w:?}");
-    assert!(
-        w[0].contains("dL/dφ = 44.971 mm per radian at rest") && w[0].contains("gives 47.280 mm"),
-        "{}",
-        w[0]
-    );
-    assert!(
-        w[0].ends_with("scaled_linkage = true scales both"),
-        "{}",
-        w[0]
+    one(
+        &["clutch.geo_scale=0.95"],
+        "t.toml:1: [clutch.linkage] stretches the spring by dL/dφ = 44.971 mm per radian at rest, but spring_arm_own_mm − spring_arm_neighbour_mm gives 47.280 mm (at geo_scale 0.95)",
+        "scaled_linkage = true scales both",
     );
     assert!(
         warned(
