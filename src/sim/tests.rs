@@ -3498,3 +3498,25 @@ fn a_reversal_hidden_before_another_guard_is_found() {
     assert!((lock.t - 163.29).abs() < 0.01, "{}", lock.t);
     assert!(r.energy.closes(), "{:?}", r.energy);
 }
+
+/// A rider with no integral (k_i = 0, the range's floor) has no back-calculation to do: its
+/// integral's rate is the speed error, saturated or not, and never divides by k_i. With a
+/// 20 N·m brake the command saturates at full brake by 61 s of WMTC part 1, where a division
+/// by k_i made the speed error's integral non-finite.
+#[test]
+fn a_rider_without_an_integral_saturates_and_rides_on() {
+    let s = with_sets(
+        "wmtc_part1_config_a.toml",
+        &[
+            "load.driver_ki_per_m=0",
+            "load.brake_max_torque_nm=20",
+            "sim.duration_s=90",
+        ],
+    );
+    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("rides");
+    assert!(r.energy.closes(), "{:?}", r.energy);
+    assert!(
+        r.cycle.as_ref().expect("a ride").time_missed > 0.0,
+        "the brake is too weak"
+    );
+}
