@@ -1475,7 +1475,7 @@ fn the_wear_law_is_read_at_the_friction_interface() {
     let with_reference = |c: f64| {
         let r = run(&with_sets(
             "scooter_config_b.toml",
-            &[&format!("wear.reference_c={c}"), "wear.doubling_per_k=1"],
+            &[&format!("wear.reference_c={c}"), "wear.doubling_per_k=2"],
         ));
         (r.wear.expect("wear").volume, r.energy.clutch_heat)
     };
