@@ -572,13 +572,14 @@ fn spring_at_contact(
             // lift-off), one that stretched most before contact would hold it off the drum
             // above the contact speed. L² is a sinusoid in φ, so dL/dφ, ≥ 0 at both ends of
             // a swing shorter than π, is ≥ 0 all along it.
-            if let Some(phi) = [0.0, contact_rotation]
+            if let Some((phi, rate)) = [0.0, contact_rotation]
+                .map(|phi| (phi, geo.stretch_rate(phi)))
                 .into_iter()
-                .find(|&phi| geo.stretch_rate(phi) < 0.0)
+                .find(|&(_, rate)| rate < 0.0)
             {
                 return Err(ClutchError::Geometry(format!(
                     "the linkage shortens the spring as the shoe swings out (dL/dφ = {:.3} mm/rad at a swing of {:.3}° of the {:.3}° to contact, L0 = {:.3} mm): the spring would not hold the shoe in; check the four linkage lengths",
-                    m_to_mm(geo.stretch_rate(phi)),
+                    m_to_mm(rate),
                     rad_to_deg(phi),
                     rad_to_deg(contact_rotation),
                     m_to_mm(geo.rest_length)

@@ -803,14 +803,14 @@ impl Run<'_> {
             &lp.spent,
             lp.tracing.then_some(&mut lp.root_trace),
         );
-        // The same for the step cut at a crossing: a reversal hidden before the first guard
-        // that crosses (a rider's or the motor's, with the slip through zero and back before
-        // it) leaves the cut step with less heat than it started with. It is retried at half
-        // the cut's length, from the guards as they were.
+        let mut taken = step;
         if let Some((t_root, _)) = crossing {
-            let mut cut = step;
-            cut.truncate(t_root);
-            if hides_a_reversal(q0, cut.y1[st::CLUTCH_HEAT], t_root - step.t0) {
+            taken.truncate(t_root);
+            // The same for the step cut at a crossing: a reversal hidden before the first
+            // guard that crosses (a rider's or the motor's, with the slip through zero and back
+            // before it) leaves the cut step with less heat than it started with. It is retried
+            // at half the cut's length, from the guards as they were.
+            if hides_a_reversal(q0, taken.y1[st::CLUTCH_HEAT], t_root - step.t0) {
                 lp.g0 = g_start;
                 lp.root_trace.clear();
                 self.steps -= 1;
@@ -829,10 +829,6 @@ impl Run<'_> {
             )?;
         }
         lp.guards_valid = crossing.is_none();
-        let mut taken = step;
-        if let Some((t_root, _)) = crossing {
-            taken.truncate(t_root);
-        }
         self.account(&ctx, &taken, &turns)?;
         let Some((t_root, guard)) = crossing else {
             self.t = step.t1();
