@@ -275,7 +275,7 @@ fn peaks_at(y: &State) -> (f64, f64, f64) {
 
 /// Which peaks may lie inside a step, so that [`Run::track_peaks`] searches its dense output
 /// for them: a node whose rate turns from positive to not, the interface where
-/// [`Run::interface_may_peak`] says so.
+/// [`interface_may_peak`] says so.
 #[derive(Debug, Clone, Copy)]
 struct Turns {
     drum: bool,
@@ -338,6 +338,42 @@ fn end_rates((q0, q1): (f64, f64), (p0, p1): (f64, f64), h: f64) -> (f64, f64) {
         (6.0 * dq - 4.0 * p0 - 2.0 * p1) / h,
         (-6.0 * dq + 2.0 * p0 + 4.0 * p1) / h,
     )
+}
+
+/// Whether the friction interface may peak inside `step`, from state `y0` with derivative `f0`,
+/// above `kept` (the lower of the run's and the lap's interface peaks, K). Its rate at both
+/// ends ([`Model::interface_rate`], with the slip heat's rate from the cubic through the clutch
+/// heat and its rate at the two ends) must turn from rising to falling, and the cubic of the
+/// interface through its ends' values and rates must come within its own rise over the higher
+/// end of `kept` (a margin as large as the estimate).
+pub(super) fn interface_may_peak(
+    m: &Model,
+    (y0, f0): (&State, &State),
+    step: &Step<{ st::N }>,
+    kept: f64,
+) -> bool {
+    let (p0, p1) = (f0[st::CLUTCH_HEAT], step.f1[st::CLUTCH_HEAT]);
+    if p0 <= 0.0 && p1 <= 0.0 {
+        // No slip heat at either end: the interface is the drum there.
+        return false;
+    }
+    let h = step.h;
+    let q = (y0[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
+    let (p_rate0, p_rate1) = end_rates(q, (p0, p1), h);
+    let (s0, s1) = (
+        h * m.interface_rate(y0, f0, p0, p_rate0),
+        h * m.interface_rate(&step.y1, &step.f1, p1, p_rate1),
+    );
+    if !(s0 > 0.0 && s1 < 0.0) {
+        return false;
+    }
+    let (v0, v1) = (
+        m.interface_temperature(y0, p0),
+        m.interface_temperature(&step.y1, p1),
+    );
+    // The estimate's own rise above the higher end is its margin: top + (top − end).
+    let top = hermite_max(v0, v1, s0, s1);
+    2.0 * top - v0.max(v1) > kept
 }
 
 /// The largest value on s ∈ [0, 1] of the cubic with values `v0`, `v1` and slopes (per unit
@@ -784,7 +820,13 @@ impl Run<'_> {
         let turns = Turns {
             drum,
             shoes,
-            interface: heat && self.interface_may_peak(&lp.f0, &step),
+            interface: heat
+                && interface_may_peak(
+                    &self.model,
+                    (&self.y, &lp.f0),
+                    &step,
+                    self.peaks.2.min(self.lap.peaks.2),
+                ),
         };
         // The dense output only where something reads inside the step: a guard at or below
         // zero at its end (a crossing to locate), a peak, the frames, the solver trace.
@@ -984,39 +1026,6 @@ impl Run<'_> {
                 peaks.2 = peaks.2.max(ti).max(drum).max(interface);
             }
         }
-    }
-
-    /// Whether the friction interface may peak inside `step` (from the current state, whose
-    /// derivative is `f0`) above the lower of the run's and the lap's peaks. Its rate at both
-    /// ends ([`Model::interface_rate`], with the slip heat's rate from the cubic through the
-    /// clutch heat and its rate at the two ends) must turn from rising to falling, and the
-    /// cubic of the interface through its ends' values and rates must come within its own
-    /// rise over the higher end of the peak kept (a margin as large as the estimate).
-    fn interface_may_peak(&self, f0: &State, step: &Step<{ st::N }>) -> bool {
-        let (p0, p1) = (f0[st::CLUTCH_HEAT], step.f1[st::CLUTCH_HEAT]);
-        if p0 <= 0.0 && p1 <= 0.0 {
-            // No slip heat at either end: the interface is the drum there.
-            return false;
-        }
-        let h = step.h;
-        let q = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
-        let (p_rate0, p_rate1) = end_rates(q, (p0, p1), h);
-        let m = &self.model;
-        let (s0, s1) = (
-            h * m.interface_rate(&self.y, f0, p0, p_rate0),
-            h * m.interface_rate(&step.y1, &step.f1, p1, p_rate1),
-        );
-        if !(s0 > 0.0 && s1 < 0.0) {
-            return false;
-        }
-        let (v0, v1) = (
-            m.interface_temperature(&self.y, p0),
-            m.interface_temperature(&step.y1, p1),
-        );
-        // The estimate's own rise above the higher end is its margin: top + (top − end).
-        let top = hermite_max(v0, v1, s0, s1);
-        let kept = self.peaks.2.min(self.lap.peaks.2);
-        2.0 * top - v0.max(v1) > kept
     }
 
     /// The earliest located crossing of an armed guard within `step`, if any; roots at the

@@ -3520,3 +3520,44 @@ fn a_rider_without_an_integral_saturates_and_rides_on() {
         "the brake is too weak"
     );
 }
+
+/// A step that starts at a shoe contact, where the slip heat is still zero, and whose heat
+/// rises and falls inside it is searched for the interface's peak. Hand-made ends at a
+/// constant 200 rad/s slip on a drum at rest in temperature: the heat goes from p0 = 0 to
+/// p1 = 100 W over h = 0.1 s with 60 J released (a mean of 600 W), so the cubic through the
+/// heat has slopes (6·600 − 0 − 2·100)/0.1 = +34 000 W/s at the start and
+/// (−6·600 + 0 + 4·100)/0.1 = −32 000 W/s at the end: it peaks inside at about 900 W, nine
+/// times the end's heat, and the interface (the drum plus a rise ∝ the heat) with it.
+#[test]
+fn a_step_from_no_slip_heat_is_searched_for_the_interfaces_peak() {
+    use super::integrator::Step;
+    use super::model::Model;
+    use super::run::interface_may_peak;
+    use super::state as st;
+    let s = scene("scooter_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut y0 = m.initial_state();
+    (y0[st::OMEGA1], y0[st::OMEGA2]) = (300.0, 100.0);
+    let f0 = [0.0; N];
+    let (mut y1, mut f1) = (y0, [0.0; N]);
+    y1[st::CLUTCH_HEAT] = 60.0;
+    f1[st::CLUTCH_HEAT] = 100.0;
+    let step = Step::without_dense(0.0, 0.1, y1, f1);
+    let drum = y0[st::DRUM_T];
+    let end = m.interface_temperature(&y1, 100.0);
+    assert!(
+        end > drum,
+        "the end's interface {end} K over the drum's {drum} K"
+    );
+    assert!(interface_may_peak(&m, (&y0, &f0), &step, drum));
+    // Not where the peak kept is far above anything this step could reach, nor without heat.
+    assert!(!interface_may_peak(
+        &m,
+        (&y0, &f0),
+        &step,
+        drum + 100.0 * (end - drum)
+    ));
+    let mut cold = step;
+    (cold.y1[st::CLUTCH_HEAT], cold.f1[st::CLUTCH_HEAT]) = (0.0, 0.0);
+    assert!(!interface_may_peak(&m, (&y0, &f0), &cold, drum));
+}
