@@ -120,16 +120,19 @@ impl DrivetrainGuard {
             }
             // Held while the first-gear acceleration, with the rolling resistance and the brake
             // at their full static capacity against a backward start, is not backwards. The
-            // rider's command is the rider's (its feedforward reads the road ahead, forwards);
-            // only the friction turns round.
+            // rider's command is the one the rider gives rolling back: its feedforward's road
+            // load turns round with the rolling resistance, which can flip the pedal or the
+            // saturation. Read with the command from before, a roll-back that this command
+            // would not sustain was started and stopped again at once, closer and closer to
+            // one instant (a 35° grade under a 11 kg·m² motor, WMTC part 1: random overrides).
             DrivetrainGuard::RollBack => {
-                let back = Ctx {
+                let mut back = Ctx {
                     mode: Mode::First,
                     backward: true,
                     ..*ctx
                 };
-                let r = memo.rider(m, ctx, t, y);
-                m.dynamics_with(&back, t, y, r.as_ref()).alpha1
+                m.derive_rider(&mut back, t, y, None);
+                m.dynamics(&back, t, y).alpha1
             }
         }
     }

@@ -1262,6 +1262,37 @@ fn a_grade_the_brake_cannot_hold_rolls_the_vehicle_back() {
     assert_eq!(held.count(EventKind::RollBack), 0, "{:?}", kinds(&held));
 }
 
+/// A roll-back is judged with the command the rider gives rolling back: the feedforward's road
+/// load turns round with the rolling resistance. Judged with the command from before, random
+/// overrides (WMTC part 1, a 35.5° grade, an 11.4 kg·m² motor, thin air) started roll-backs
+/// that the new command stopped again at once, each nearer the last (68.720 38, 68.721 61,
+/// then 68.721 610 062 s), until the run refused at one instant: "cannot settle". Now it
+/// rides to the trace's end, rolls back 20 times, and each roll-back lasts.
+#[test]
+fn a_roll_back_is_judged_with_the_command_given_rolling_back() {
+    let s = with_sets(
+        "wmtc_part1_config_a.toml",
+        &[
+            "load.air_density_kg_m3=0.8107070791676585",
+            "load.grade_deg=35.50676216908703",
+            "load.motor_inertia_kg_m2=11.433861864973043",
+        ],
+    );
+    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("the ride ends at its time limit");
+    assert!(r.count(EventKind::RollBack) >= 10, "{:?}", kinds(&r));
+    // Every roll-back ends at a later stop, not at its own instant.
+    for (k, e) in r.events.iter().enumerate() {
+        if e.kind == EventKind::RollBack {
+            let end = r.events[k + 1..]
+                .iter()
+                .find(|n| n.kind == EventKind::VehicleStop)
+                .map_or(f64::INFINITY, |n| n.t);
+            assert!(end > e.t + 1e-3, "roll-back at {} s ends at {end} s", e.t);
+        }
+    }
+    assert!(r.energy.closes(), "{:?}", r.energy);
+}
+
 #[test]
 fn the_energy_balance_is_judged_against_its_largest_flow() {
     let e = Energy {
