@@ -3592,3 +3592,16 @@ fn a_step_from_no_slip_heat_is_searched_for_the_interfaces_peak() {
     (cold.y1[st::CLUTCH_HEAT], cold.f1[st::CLUTCH_HEAT]) = (0.0, 0.0);
     assert!(!interface_may_peak(&m, (&y0, &f0), &cold, drum));
 }
+
+/// The lining's excess over the friction interface is read only while slip heat flows: with no
+/// heat the interface is the drum, and a lining hotter than the drum is heat the two-node
+/// model carries back through the contact, not a fault of the interface model. Shoes that
+/// start 35 K above the drum (60 °C, the drum at 25 °C) cool towards it until the first
+/// contact, so the excess read once heat flows is below the start's 35 K (34.7 K on the
+/// scooter's launch); read at the start, with no heat, it would be 35 K exactly.
+#[test]
+fn the_lining_above_its_interface_is_read_only_while_heat_flows() {
+    let s = with_sets("scooter_config_a.toml", &["thermal.initial_shoe_c=60"]);
+    let below = run(&s).thermal.expect("thermal").interface_below_lining;
+    assert!(below > 30.0 && below < 35.0 - 0.1, "{below} K");
+}
