@@ -273,8 +273,10 @@ fn a_rule_between_keys_blames_the_key_that_was_changed() {
     );
     // The source's unscaled linkage closes only while the pins, 2·a·g·sin(π/n) apart, lie
     // within |A S2| ± L_B = 71 ± 12.5 mm: a pin radius of (58.5 to 83.5)/(2·sin 60°) = 33.775 to
-    // 48.208 mm at g = 1; L_B at least |92·sin 60° − 71| = 8.675 mm. Each key set is blamed with
-    // its own range, not geo_scale (regression: pin_radius_mm = 56.4 blamed geo_scale = 1).
+    // 48.208 mm at g = 1; L_B at least |92·sin 60° − 71| = 8.675 mm; |A S2| within
+    // 92·sin 60° ± 12.5 = 79.674 ± 12.5, 67.175 to 92.174 mm (rounded inwards). Each key set is
+    // blamed with its own range, not geo_scale (regression: pin_radius_mm = 56.4 blamed
+    // geo_scale = 1).
     for (set, key, range) in [
         (
             "clutch.pin_radius_mm=56.36",
@@ -290,6 +292,11 @@ fn a_rule_between_keys_blames_the_key_that_was_changed() {
             "clutch.linkage.neighbour_anchor_mm=1",
             "clutch.linkage.neighbour_anchor_mm",
             "at least 8.675",
+        ),
+        (
+            "clutch.linkage.pin_to_neighbour_anchor_mm=100",
+            "clutch.linkage.pin_to_neighbour_anchor_mm",
+            "67.175 <= pin_to_neighbour_anchor_mm <= 92.174",
         ),
         ("clutch.shoes=2", "clutch.shoes", "71 ± 12.5 mm"),
     ] {
