@@ -2727,6 +2727,47 @@ fn the_channel_carries_every_frame_and_a_closed_one_cancels_the_run() {
     assert_eq!(r.end_time, 0.0);
 }
 
+/// The channel carries the solver trace too (`run --solver-trace` sends it to the logger
+/// thread this way): a traced run of the paper's case B sends through it, in order, the records
+/// a sink in memory keeps.
+#[test]
+fn the_channel_carries_the_solver_trace() {
+    struct Traced(crossbeam_channel::Sender<SimMessage>);
+    impl FrameSink for Traced {
+        fn wants_frames(&self) -> bool {
+            false
+        }
+        fn frame(&mut self, _: &Frame) -> Result<(), SinkClosed> {
+            Ok(())
+        }
+        fn event(&mut self, _: &Event) -> Result<(), SinkClosed> {
+            Ok(())
+        }
+        fn wants_solver_trace(&self) -> bool {
+            true
+        }
+        fn solver(&mut self, record: &SolverRecord) -> Result<(), SinkClosed> {
+            self.0.solver(record)
+        }
+    }
+    let s = scene("paper_config_b.toml");
+    let mut kept = TraceSink::default();
+    simulate(&s.system, &s.sim, &mut kept).expect("runs");
+    let (tx, rx) = crossbeam_channel::unbounded();
+    let mut traced = Traced(tx);
+    simulate(&s.system, &s.sim, &mut traced).expect("runs");
+    drop(traced);
+    let sent: Vec<SolverRecord> = rx
+        .iter()
+        .filter_map(|m| match m {
+            SimMessage::Solver(r) => Some(*r),
+            _ => None,
+        })
+        .collect();
+    assert!(sent.len() > 50, "{} records", sent.len());
+    assert_eq!(sent, kept.records);
+}
+
 /// A ride cancelled before it starts (its logger gone at once) reports nothing ridden: no lap,
 /// not one of zero length, and an RMS speed error of 0, not 0/0.
 #[test]
