@@ -2728,20 +2728,19 @@ fn the_channel_carries_every_frame_and_a_closed_one_cancels_the_run() {
 }
 
 /// The channel carries the solver trace too (`run --solver-trace` sends it to the logger
-/// thread this way): a traced run of the paper's case B sends through it, in order, the records
-/// a sink in memory keeps.
+/// thread this way): a traced run of the paper's case B sends through it, in order among its
+/// frames and events, the records a sink in memory keeps.
 #[test]
 fn the_channel_carries_the_solver_trace() {
+    // The channel with the trace asked for, as `run --solver-trace` asks (frames and events
+    // go through it too).
     struct Traced(crossbeam_channel::Sender<SimMessage>);
     impl FrameSink for Traced {
-        fn wants_frames(&self) -> bool {
-            false
+        fn frame(&mut self, frame: &Frame) -> Result<(), SinkClosed> {
+            self.0.frame(frame)
         }
-        fn frame(&mut self, _: &Frame) -> Result<(), SinkClosed> {
-            Ok(())
-        }
-        fn event(&mut self, _: &Event) -> Result<(), SinkClosed> {
-            Ok(())
+        fn event(&mut self, event: &Event) -> Result<(), SinkClosed> {
+            self.0.event(event)
         }
         fn wants_solver_trace(&self) -> bool {
             true
