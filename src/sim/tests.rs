@@ -2784,32 +2784,38 @@ fn a_ride_cancelled_at_its_start_has_no_lap_and_no_error() {
 /// Every event of the WMTC ride has its dense frames on both sides: within 90 % of the event
 /// window before and after it, consecutive frames are at most one event-rate period apart,
 /// however many steps the stretch before it took (the step loop holds steps until they are
-/// older than the window).
+/// older than the window). So does every event of the paper's case B with a 2 s window, wider
+/// than the steps before its events: the steps are held for the window's own width.
 #[test]
 fn every_event_has_dense_frames_on_both_sides() {
-    let s = scene("wmtc_part1_config_a.toml");
-    let (half, period) = (
-        0.9 * s.sim.frames.event_window_s,
-        1.0 / s.sim.frames.event_rate_hz,
-    );
-    let (_, sink) = recorded(&s);
-    let times: Vec<f64> = sink.frames.iter().map(|f| f.t).collect();
-    assert!(sink.events.len() > 50);
-    for e in &sink.events {
-        let near: Vec<f64> = times
-            .iter()
-            .copied()
-            .filter(|&t| (t - e.t).abs() < half && t > 0.0 && t < 600.0)
-            .collect();
-        for w in near.windows(2) {
-            assert!(
-                w[1] - w[0] <= period + 1e-9,
-                "{:?} at {} s: frames {} and {} s",
-                e.kind,
-                e.t,
-                w[0],
-                w[1]
-            );
+    for (name, sets) in [
+        ("wmtc_part1_config_a.toml", vec![]),
+        ("paper_config_b.toml", vec!["record.event_window_s=2"]),
+    ] {
+        let s = with_sets(name, &sets);
+        let (half, period) = (
+            0.9 * s.sim.frames.event_window_s,
+            1.0 / s.sim.frames.event_rate_hz,
+        );
+        let (r, sink) = recorded(&s);
+        let times: Vec<f64> = sink.frames.iter().map(|f| f.t).collect();
+        assert!(sink.events.len() > 5, "{name}");
+        for e in &sink.events {
+            let near: Vec<f64> = times
+                .iter()
+                .copied()
+                .filter(|&t| (t - e.t).abs() < half && t > 0.0 && t < r.end_time)
+                .collect();
+            for w in near.windows(2) {
+                assert!(
+                    w[1] - w[0] <= period + 1e-9,
+                    "{name}: {:?} at {} s: frames {} and {} s",
+                    e.kind,
+                    e.t,
+                    w[0],
+                    w[1]
+                );
+            }
         }
     }
 }
