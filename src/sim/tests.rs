@@ -1129,11 +1129,7 @@ fn the_road_load_and_the_brake_match_the_traces_own_budget() {
 }
 
 fn with(name: &str, sets: &[&str]) -> RunSummary {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name);
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    run(&Scenario::load(&path, &sets).expect("valid"))
+    run(&with_sets(name, sets))
 }
 
 /// Regression: in the paper's case with A, 337.5 N and 0.10 kg the load step at t = 8 s
@@ -1270,7 +1266,7 @@ fn a_grade_the_brake_cannot_hold_rolls_the_vehicle_back() {
 /// rides to the trace's end, rolls back 20 times, and each roll-back lasts.
 #[test]
 fn a_roll_back_is_judged_with_the_command_given_rolling_back() {
-    let s = with_sets(
+    let r = with(
         "wmtc_part1_config_a.toml",
         &[
             "load.air_density_kg_m3=0.8107070791676585",
@@ -1278,7 +1274,6 @@ fn a_roll_back_is_judged_with_the_command_given_rolling_back() {
             "load.motor_inertia_kg_m2=11.433861864973043",
         ],
     );
-    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("the ride ends at its time limit");
     assert!(r.count(EventKind::RollBack) >= 10, "{:?}", kinds(&r));
     // Every roll-back ends at a later stop, not at its own instant.
     for (k, e) in r.events.iter().enumerate() {
@@ -3536,7 +3531,7 @@ fn a_lining_hotter_than_its_interface_is_reported() {
 /// of the excess, which is zero there.
 #[test]
 fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
-    let s = with_sets(
+    let r = with(
         "wmtc_part2_config_b.toml",
         &[
             "load.vehicle_mass_kg=5000",
@@ -3544,7 +3539,6 @@ fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
             "sim.duration_s=60",
         ],
     );
-    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("settles");
     assert!(r.count(EventKind::TraceMissStart) > 0, "{:?}", kinds(&r));
     assert!(r.energy.closes(), "{:?}", r.energy);
 }
@@ -3557,7 +3551,7 @@ fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
 /// and the lock-up is found at 163.29 s.
 #[test]
 fn a_reversal_hidden_before_another_guard_is_found() {
-    let s = with_sets(
+    let r = with(
         "wmtc_part2_config_b.toml",
         &[
             "thermal.contact_conductance_w_per_k=0.00010552856969129637",
@@ -3566,7 +3560,6 @@ fn a_reversal_hidden_before_another_guard_is_found() {
             "sim.duration_s=170",
         ],
     );
-    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("no invariant broken");
     let lock = r
         .events
         .iter()
@@ -3582,7 +3575,7 @@ fn a_reversal_hidden_before_another_guard_is_found() {
 /// by k_i made the speed error's integral non-finite.
 #[test]
 fn a_rider_without_an_integral_saturates_and_rides_on() {
-    let s = with_sets(
+    let r = with(
         "wmtc_part1_config_a.toml",
         &[
             "load.driver_ki_per_m=0",
@@ -3590,7 +3583,6 @@ fn a_rider_without_an_integral_saturates_and_rides_on() {
             "sim.duration_s=90",
         ],
     );
-    let r = simulate(&s.system, &s.sim, &mut NullSink).expect("rides");
     assert!(r.energy.closes(), "{:?}", r.energy);
     assert!(
         r.cycle.as_ref().expect("a ride").time_missed > 0.0,
@@ -3647,7 +3639,9 @@ fn a_step_from_no_slip_heat_is_searched_for_the_interfaces_peak() {
 /// scooter's launch); read at the start, with no heat, it would be 35 K exactly.
 #[test]
 fn the_lining_above_its_interface_is_read_only_while_heat_flows() {
-    let s = with_sets("scooter_config_a.toml", &["thermal.initial_shoe_c=60"]);
-    let below = run(&s).thermal.expect("thermal").interface_below_lining;
+    let below = with("scooter_config_a.toml", &["thermal.initial_shoe_c=60"])
+        .thermal
+        .expect("thermal")
+        .interface_below_lining;
     assert!(below > 30.0 && below < 35.0 - 0.1, "{below} K");
 }
