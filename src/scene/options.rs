@@ -85,11 +85,12 @@ pub(super) fn sim(
         None => o.method,
         Some("dop853") => Method::Dop853,
         Some("dopri5") => Method::Dopri5,
+        Some("vern9") => Method::Vern9,
         Some(other) => {
             return Err(ck.error(
                 T,
                 "method",
-                format!("{other:?}: allowed \"dop853\" or \"dopri5\""),
+                format!("{other:?}: allowed \"dop853\", \"dopri5\" or \"vern9\""),
             ));
         }
     };

@@ -7,8 +7,9 @@
 //! instructions). The caller owns the step loop, so it can clip steps at breakpoints and locate
 //! events on the dense output.
 //!
-//! [`Step`] (an accepted step and its continuous extension) and [`Stepper`] (either pair behind
-//! one interface) are shared with the 8(5,3) pair of [`super::dop853`], the runs' default.
+//! [`Step`] (an accepted step and its continuous extension) and [`Stepper`] (any pair behind
+//! one interface) are shared with the 8(5,3) pair of [`super::dop853`], the drive cycles'
+//! default, and Verner's 9(8) pair of [`super::vern9`], the tight references'.
 
 /// The components of a state of size `N` that the step-size control measures, summed in the
 /// order given (the others ride along).
@@ -95,10 +96,22 @@ pub struct Step<const N: usize> {
     pub y1: [f64; N],
     /// Derivative at the end of the step (reused as the next step's first stage).
     pub f1: [f64; N],
-    /// The continuous extension's coefficients (the 5th-order pair's use the first five).
-    rcont: [[f64; N]; 8],
-    /// Whether `rcont` is built (the 8th-order pair builds it only when asked).
+    /// The continuous extension's coefficients (the 5th-order pair's use the first five, the
+    /// 8(5,3) pair's eight, the 9(8) pair's all ten).
+    rcont: [[f64; N]; 10],
+    /// How `rcont` is read.
+    form: Form,
+    /// Whether `rcont` is built (the 8(5,3) and 9(8) pairs build it only when asked).
     dense: bool,
+}
+
+/// How a step's continuous extension is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Form {
+    /// Hairer's nested form in s and 1 − s (the Dormand–Prince pairs).
+    Nested,
+    /// Powers of s: y0 + s·(p1 + s·(p2 + … + s·p9)) (Verner's 9(8) pair).
+    Powers,
 }
 
 impl<const N: usize> Step<N> {
@@ -111,6 +124,7 @@ impl<const N: usize> Step<N> {
             y1: y,
             f1: [0.0; N],
             rcont: std::array::from_fn(|k| if k == 0 { y } else { [0.0; N] }),
+            form: Form::Nested,
             dense: true,
         }
     }
@@ -123,7 +137,8 @@ impl<const N: usize> Step<N> {
             end: t0 + h,
             y1,
             f1,
-            rcont: [[0.0; N]; 8],
+            rcont: [[0.0; N]; 10],
+            form: Form::Nested,
             dense: false,
         }
     }
@@ -133,9 +148,18 @@ impl<const N: usize> Step<N> {
         self.dense
     }
 
-    /// Sets the continuous extension's coefficients.
+    /// Sets the continuous extension's coefficients, in Hairer's nested form.
     pub(super) fn set_dense(&mut self, rcont: [[f64; N]; 8]) {
-        self.rcont = rcont;
+        self.rcont[..8].copy_from_slice(&rcont);
+        self.form = Form::Nested;
+        self.dense = true;
+    }
+
+    /// Sets the continuous extension as powers of the step's fraction s: `p[0]` is the state
+    /// at the start, `p[m]` the coefficient of s^m.
+    pub(super) fn set_dense_powers(&mut self, p: [[f64; N]; 10]) {
+        self.rcont = p;
+        self.form = Form::Powers;
         self.dense = true;
     }
 
@@ -171,8 +195,11 @@ impl<const N: usize> Step<N> {
 
     /// The dense output of component `i` at fraction `s` of the step.
     fn interpolate(&self, i: usize, s: f64) -> f64 {
+        if self.form == Form::Powers {
+            return self.rcont.iter().rev().fold(0.0, |acc, p| acc * s + p[i]);
+        }
         let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5, r6, r7, r8] = &self.rcont;
+        let [r1, r2, r3, r4, r5, r6, r7, r8, ..] = &self.rcont;
         let tail = r5[i] + s * (r6[i] + s1 * (r7[i] + s * r8[i]));
         r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * tail)))
     }
@@ -189,7 +216,7 @@ pub struct Tolerances {
     pub max_step: f64,
 }
 
-/// What a stepper keeps between steps, either pair: the tolerances, the step size to try
+/// What a stepper keeps between steps, any pair: the tolerances, the step size to try
 /// next, its counters, the components it controls and the solver trace.
 #[derive(Debug, Clone)]
 pub struct Control<const N: usize> {
@@ -382,7 +409,7 @@ impl<const N: usize> Dopri5<N> {
             };
             if err <= 1.0 {
                 self.c.h = (h * factor).min(self.c.tol.max_step);
-                let mut rcont = [[0.0; N]; 8];
+                let mut rcont = [[0.0; N]; 10];
                 for i in 0..N {
                     let ydiff = y1[i] - y[i];
                     let bspl = h * k1[i] - ydiff;
@@ -405,6 +432,7 @@ impl<const N: usize> Dopri5<N> {
                     y1,
                     f1: k7,
                     rcont,
+                    form: Form::Nested,
                     dense: true,
                 });
             }
@@ -424,6 +452,9 @@ pub enum Method {
     /// Dormand–Prince 8(5,3) ([`super::dop853::Dop853`]), 12 a step and 3 more for a dense
     /// output.
     Dop853,
+    /// Verner's 9(8) pair ([`super::vern9::Vern9`]), 16 a step and 10 more for a dense
+    /// output.
+    Vern9,
 }
 
 impl Method {
@@ -445,17 +476,20 @@ impl Method {
         match self {
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
+            Method::Vern9 => "vern9",
         }
     }
 }
 
-/// Either stepper, behind one interface.
+/// Any of the pairs, behind one interface.
 #[derive(Debug, Clone)]
 pub enum Stepper<const N: usize> {
     /// The 5(4) pair.
     Dopri5(Dopri5<N>),
     /// The 8(5,3) pair.
     Dop853(super::dop853::Dop853<N>),
+    /// The 9(8) pair.
+    Vern9(super::vern9::Vern9<N>),
 }
 
 impl<const N: usize> Stepper<N> {
@@ -464,6 +498,7 @@ impl<const N: usize> Stepper<N> {
         match method {
             Method::Dopri5 => Stepper::Dopri5(Dopri5::new(tol, h0)),
             Method::Dop853 => Stepper::Dop853(super::dop853::Dop853::new(tol, h0)),
+            Method::Vern9 => Stepper::Vern9(super::vern9::Vern9::new(tol, h0)),
         }
     }
 
@@ -480,13 +515,16 @@ impl<const N: usize> Stepper<N> {
         match self {
             Stepper::Dopri5(s) => s.step(f, t, y, f0, h_limit),
             Stepper::Dop853(s) => s.step(f, t, y, f0, h_limit),
+            Stepper::Vern9(s) => s.step(f, t, y, f0, h_limit),
         }
     }
 
     /// Builds the dense output of the last step taken, if it lacks one.
     pub fn dense(&mut self, f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N], step: &mut Step<N>) {
-        if let Stepper::Dop853(s) = self {
-            s.dense(f, step);
+        match self {
+            Stepper::Dopri5(_) => {}
+            Stepper::Dop853(s) => s.dense(f, step),
+            Stepper::Vern9(s) => s.dense(f, step),
         }
     }
 
@@ -495,6 +533,7 @@ impl<const N: usize> Stepper<N> {
         match self {
             Stepper::Dopri5(s) => &mut s.c,
             Stepper::Dop853(s) => &mut s.c,
+            Stepper::Vern9(s) => &mut s.c,
         }
     }
 }
@@ -787,8 +826,8 @@ pub(super) mod tests {
     }
 
     /// Both pairs, for the tests of their step control's limits.
-    fn both(tol: Tolerances, h0: f64) -> [(Method, Stepper<N>); 2] {
-        [Method::Dopri5, Method::Dop853].map(|m| (m, Stepper::new(m, tol, h0)))
+    fn every_pair(tol: Tolerances, h0: f64) -> [(Method, Stepper<N>); 3] {
+        [Method::Dopri5, Method::Dop853, Method::Vern9].map(|m| (m, Stepper::new(m, tol, h0)))
     }
 
     /// Approaching a singularity, y' = 1/(1000 − t), the steps shrink until they reach the
@@ -804,7 +843,7 @@ pub(super) mod tests {
             max_step: 1.0,
         };
         let mut sing = |t: f64, _y: &State| [1.0 / (1000.0 - t), 0.0, 0.0];
-        'pairs: for (method, mut st) in both(tol, 1e-3) {
+        'pairs: for (method, mut st) in every_pair(tol, 1e-3) {
             let (mut t, mut y) = (999.0, [0.0; N]);
             let mut f0 = sing(t, &y);
             for _ in 0..100_000 {
@@ -838,7 +877,7 @@ pub(super) mod tests {
                 [-y[0], 0.0, 0.0]
             }
         };
-        for (method, mut st) in both(tol, 1.0) {
+        for (method, mut st) in every_pair(tol, 1.0) {
             let y = [1.0, 0.0, 0.0];
             let f0 = f(0.0, &y);
             let s = st.step(&mut f, 0.0, &y, &f0, 1.0).expect("step");
@@ -862,7 +901,7 @@ pub(super) mod tests {
             max_step: 1e120,
         };
         let mut f = |_: f64, _: &State| [f64::NAN; 3];
-        for (method, mut st) in both(tol, 1e120) {
+        for (method, mut st) in every_pair(tol, 1e120) {
             let e = st
                 .step(&mut f, 0.0, &[1.0, 0.0, 0.0], &[0.0; 3], 1e120)
                 .expect_err("never finite");
@@ -876,7 +915,8 @@ pub(super) mod tests {
     }
 
     /// What a step costs, counted as the bench counts it: the 5(4) pair 6 evaluations (its
-    /// first stage is the last step's end), the 8(5,3) pair 12, and its dense output 3 more.
+    /// first stage is the last step's end), the 8(5,3) pair 12, and its dense output 3 more,
+    /// the 9(8) pair 16 and its interpolant 9 more.
     #[test]
     fn a_step_counts_its_evaluations() {
         let tol = Tolerances {
@@ -887,11 +927,12 @@ pub(super) mod tests {
         let mut f = |_: f64, y: &State| [-y[0], 0.0, 0.0];
         let y = [1.0, 0.0, 0.0];
         let f0 = f(0.0, &y);
-        for (method, mut st) in both(tol, 0.1) {
+        for (method, mut st) in every_pair(tol, 0.1) {
             let mut s = st.step(&mut f, 0.0, &y, &f0, 0.1).expect("step");
             let (per_step, dense) = match method {
                 Method::Dopri5 => (6, 0),
                 Method::Dop853 => (12, 3),
+                Method::Vern9 => (16, 9),
             };
             assert_eq!(st.control().evaluations, per_step, "{method:?}");
             st.dense(&mut f, &mut s);

@@ -22,6 +22,7 @@ mod shifts;
 mod sink;
 pub mod state;
 mod thermal;
+pub mod vern9;
 
 pub use run::simulate;
 pub use shifts::{ShiftSummary, Stat};

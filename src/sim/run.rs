@@ -845,21 +845,27 @@ impl Run<'_> {
             &lp.spent,
             lp.tracing.then_some(&mut lp.root_trace),
         );
-        let mut taken = step;
-        if let Some((t_root, _)) = crossing {
-            taken.truncate(t_root);
-            // The same for the step cut at a crossing: a reversal hidden before the first
-            // guard that crosses (a rider's or the motor's, with the slip through zero and back
-            // before it) leaves the cut step with less heat than it started with. It is retried
-            // at half the cut's length, from the guards as they were.
-            if hides_a_reversal(q0, taken.y1[st::CLUTCH_HEAT], t_root - step.t0) {
-                lp.g0 = g_start;
-                lp.root_trace.clear();
-                self.steps -= 1;
-                lp.stepper.control().refuse_last(0.5 * (t_root - step.t0));
-                return Ok(None);
+        // The step cut at the crossing, a copy made only where there is one (a step is ten
+        // arrays of the state).
+        let cut = match crossing {
+            Some((t_root, _)) => {
+                let mut cut = step;
+                cut.truncate(t_root);
+                // The same for the step cut at a crossing: a reversal hidden before the first
+                // guard that crosses (a rider's or the motor's, with the slip through zero and
+                // back before it) leaves the cut step with less heat than it started with. It
+                // is retried at half the cut's length, from the guards as they were.
+                if hides_a_reversal(q0, cut.y1[st::CLUTCH_HEAT], t_root - step.t0) {
+                    lp.g0 = g_start;
+                    lp.root_trace.clear();
+                    self.steps -= 1;
+                    lp.stepper.control().refuse_last(0.5 * (t_root - step.t0));
+                    return Ok(None);
+                }
+                Some(cut)
             }
-        }
+            None => None,
+        };
         if lp.tracing {
             let attempts = lp.stepper.control().attempts.as_mut().map(std::mem::take);
             self.trace_step(
@@ -871,8 +877,8 @@ impl Run<'_> {
             )?;
         }
         lp.guards_valid = crossing.is_none();
-        self.account(&ctx, &taken, &turns)?;
-        let Some((t_root, guard)) = crossing else {
+        self.account(&ctx, cut.as_ref().unwrap_or(&step), &turns)?;
+        let Some(((t_root, guard), taken)) = crossing.zip(cut) else {
             self.t = step.t1();
             self.y = step.y1;
             lp.f0 = step.f1;

@@ -1663,10 +1663,12 @@ fn a_drum_that_would_melt_stops_the_run_with_its_reason() {
     );
 }
 
-/// The default ride against a tight reference of the same model (rtol and atol 1e-12): the
-/// same events in the same order, each within 1e-6 s, and the ride's integrals and the nodes'
-/// located peaks to 1e-7 of the reference (the interface peak, sampled at step ends and
-/// events, is not among them: it is good to about 5e-5).
+/// The default ride against a tight reference of the same model (rtol and atol 1e-12), taken
+/// with the other family of pairs (Verner's 9(8), not the Dormand–Prince pair the ride uses,
+/// so a fault of the ride's own stepper cannot pass as its reference): the same events in the
+/// same order, each within 1e-6 s, and the ride's integrals and the nodes' located peaks to
+/// 1e-7 of the reference (the interface peak, sampled at step ends and events, is not among
+/// them: it is good to about 5e-5).
 #[test]
 fn the_default_ride_matches_a_tight_reference() {
     for name in [
@@ -1680,6 +1682,7 @@ fn the_default_ride_matches_a_tight_reference() {
             &[
                 "sim.relative_tolerance=1e-12",
                 "sim.absolute_tolerance=1e-12",
+                "sim.method=vern9",
             ],
         ));
         assert_eq!(kinds(&ride), kinds(&reference), "{name}");
