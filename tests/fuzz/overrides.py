@@ -18,7 +18,8 @@ REPO = Path(__file__).resolve().parent.parent.parent
 SCENES = sorted((REPO / "scenes").glob("*.toml"))
 VEHICLE = {"scooter", "wmtc"}
 
-# (key, low, high, how to draw): the documented ranges (README, scene table).
+# (key, low, high, how to draw): the documented ranges (README, scene table); for a choice,
+# the allowed values in place of low.
 ANY = [
     ("clutch.shoe_mass_kg", 1e-3, 10, "log"),
     ("clutch.spring_preload_n", 0, 1e5, "log0"),
@@ -34,7 +35,7 @@ ANY = [
     ("gearbox.second_ratio", 0.1, 1.0, "lin"),
     ("gearbox.input_inertia_kg_m2", 1e-5, 100, "log"),
     ("gearbox.driven_inertia_kg_m2", 1e-5, 100, "log"),
-    ("gearbox.configuration", "A", "B", "choice"),
+    ("gearbox.configuration", ("A", "B"), None, "choice"),
     ("sim.relative_tolerance", 1e-12, 1e-7, "log"),
     ("sim.absolute_tolerance", 1e-12, 1e-5, "log"),
     ("sim.max_step_s", 1e-3, 100, "log"),
@@ -48,6 +49,7 @@ ANY = [
     ("thermal.shoe_cooling_still_w_per_k", 0, 100, "log0"),
     ("wear.specific_wear_mm3_per_j", 0, 1, "log0"),
     ("wear.doubling_per_k", 2, 1000, "log"),
+    ("sim.method", ("dopri5", "dop853", "vern9"), None, "choice"),
 ]
 VEHICLE_KEYS = [
     ("load.vehicle_mass_kg", 10, 5000, "log"),
@@ -73,7 +75,7 @@ FAILURES = ("panicked", "step size", "steps by", "non-finite", "cannot settle", 
 def draw(rng, low, high, how):
     """A value in [low, high]: an end a fifth of the time, else log- or linearly uniform."""
     if how == "choice":
-        return rng.choice([low, high])
+        return rng.choice(low)
     if rng.random() < 0.2:
         return rng.choice([low, high])
     if how == "lin":
