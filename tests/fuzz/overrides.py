@@ -2,6 +2,7 @@
 """Random overrides of the shipped scenes, each value inside its key's documented range.
 
     python3 tests/fuzz/overrides.py [--runs 3000] [--seed 1] [--bin target/release/clutchsim]
+                                    [--always KEY=VALUE ...]
 
 Every run must end with exit 0, or exit 2 only for a rule between keys (a preload too stiff for
 the geometry, say), or exit 1 naming a reason of the model (the operating range, a grade the
@@ -91,6 +92,13 @@ def main():
     ap.add_argument("--runs", type=int, default=3000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--bin", default=str(REPO / "target/release/clutchsim"))
+    ap.add_argument(
+        "--always",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an override every run gets, after the random ones (sim.method=\"vern9\", say)",
+    )
     args = ap.parse_args()
     rng = random.Random(args.seed)
     tally = {}
@@ -105,6 +113,8 @@ def main():
         for key, low, high, how in rng.sample(keys, rng.randint(1, 3)):
             v = draw(rng, low, high, how)
             sets += ["--set", f"{key}={v!r}" if how != "choice" else f'{key}="{v}"']
+        for kv in args.always:
+            sets += ["--set", kv]
         cmd = [args.bin, "run", str(scene), "-q", *sets]
         try:
             p = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
