@@ -193,7 +193,7 @@ impl FrameSampler {
             carrier_angle,
             drum_angle,
             input_torque: d.t_in,
-            load_torque: d.t_out,
+            load_torque: held_load(ctx, &d),
             clutch_torque: d.tau_c,
             static_capacity: capacity,
             owc_torque: if ctx.mode == Mode::First {
@@ -225,6 +225,21 @@ impl FrameSampler {
             }),
         }
     }
+}
+
+/// The load at the output that a frame shows: T_out, except at rest with the brake on. There
+/// the wheel brake is a reaction, not a load: it holds the vehicle with what the road asks of
+/// it, up to its capacity (beyond it the vehicle rolls back: `DrivetrainGuard::RollBack`), so
+/// the output carries the road's load less what the brake holds, zero while it holds. The
+/// model's T_out at rest is the road plus the brake's whole capacity, which is what decides a
+/// roll-back, not a torque on the shaft.
+fn held_load(ctx: &Ctx, d: &super::model::Dynamics) -> f64 {
+    if ctx.mode != Mode::Rest || !ctx.rider.braking {
+        return d.t_out;
+    }
+    let road = d.t_out - d.t_brake;
+    let capacity = d.t_brake.abs();
+    road - road.clamp(-capacity, capacity)
 }
 
 /// What the rider does at (t, y): trace, speed, error, throttle and brake, and the rider's

@@ -401,7 +401,8 @@ pub struct Frame {
     pub drum_angle: f64,
     /// T_in, N·m.
     pub input_torque: f64,
-    /// T_out at the output, N·m.
+    /// T_out at the output, N·m: the road and the wheel brake, except at rest, where the brake
+    /// holds what the road asks of it and only the rest (zero while it holds) is shown.
     pub load_torque: f64,
     /// τ_c, clutch torque on shaft 2, N·m.
     pub clutch_torque: f64,

@@ -3648,3 +3648,46 @@ fn the_lining_above_its_interface_is_read_only_while_heat_flows() {
         .interface_below_lining;
     assert!(below > 30.0 && below < 35.0 - 0.1, "{below} K");
 }
+
+/// At a held stop the wheel brake holds the road's load, so a frame shows no load on the
+/// output: not the road plus the brake's whole capacity, which the model keeps to decide a
+/// roll-back (it was 459 N·m at the output at every stop of WMTC part 1). On the level and on
+/// a 5° hill, whose pull M·g·sin 5° = 200 kg · 9.80665 m/s² · 0.08716 = 171 N at the wheel the
+/// brake holds. Once the vehicle moves, the load is by hand the road's, R·r_r with
+/// R = ½ρ·CdA·v² + f_w·M·g·cos θ + M·g·sin θ, and the brake's, its share of the capacity.
+#[test]
+fn a_held_stop_shows_no_load_on_the_output() {
+    for (sets, grade_deg) in [(vec![], 0.0), (vec!["load.grade_deg=5"], 5.0_f64)] {
+        let s = with_sets("wmtc_part1_config_a.toml", &sets);
+        let Drive::Cycle(c) = &s.system.drive else {
+            panic!("a cycle")
+        };
+        let v = &c.scooter;
+        let (_, sink) = recorded(&s);
+        let mut held = 0;
+        let mut moving = 0;
+        for f in &sink.frames {
+            let r = f.rider.expect("a rider");
+            if f.gear == Gear::Rest && r.brake == 1.0 {
+                assert_eq!(f.load_torque, 0.0, "t {} s, grade {grade_deg}°", f.t);
+                held += 1;
+            } else if f.gear != Gear::Rest && r.speed > 1.0 {
+                let theta = grade_deg.to_radians();
+                let weight = v.vehicle_mass * v.gravity;
+                let road = 0.5 * v.air_density * v.drag_area * r.speed * r.speed
+                    + v.rolling_coefficient * weight * theta.cos()
+                    + weight * theta.sin();
+                // The brake, where the rider squeezes it, against the motion.
+                let want = road * v.rear_wheel_radius + r.brake * c.rider.brake_max_torque;
+                assert!(
+                    (f.load_torque - want).abs() <= 1e-9 * want,
+                    "t {} s: {} N·m, by hand {want} N·m",
+                    f.t,
+                    f.load_torque
+                );
+                moving += 1;
+            }
+        }
+        assert!(held > 1000 && moving > 1000, "{held} held, {moving} moving");
+    }
+}
