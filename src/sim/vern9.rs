@@ -924,7 +924,8 @@ mod tests {
     }
 
     /// A step cut short by the caller's limit (a breakpoint just ahead) keeps the proposal
-    /// before it; a step that is not cut grows by at most 6.
+    /// before it, or grows past it where its error allows; a step that is not cut grows by
+    /// at most 6.
     #[test]
     fn a_step_cut_short_by_a_breakpoint_keeps_the_proposal_before_it() {
         let tol = Tolerances {
@@ -944,6 +945,18 @@ mod tests {
         assert_eq!(st.c.h, 1e-4 * 6.0);
         // Sixteen evaluations an accepted step: fifteen stages and the end's derivative.
         assert_eq!(st.c.evaluations, 16);
+        // A cut step that grows past the proposal grows: 0.1 s cut from a 0.2 s proposal, at
+        // an error far below the tolerance (about h¹⁰/10! = 3e-17 against 1e-6), may take
+        // 6 × 0.1 = 0.6 s next, more than the 0.2 s before it.
+        let loose = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..tol
+        };
+        let mut st = Vern9::new(loose, 0.2);
+        let s = st.step(&mut rhs, t, &y, &f0, 0.1).expect("step");
+        assert_eq!(s.h, 0.1, "cut at the limit");
+        assert!((st.c.h - 0.6).abs() < 1e-15, "next {}", st.c.h);
     }
 
     /// After a rejection the next proposal does not grow (Hairer's rule): from a proposal of
