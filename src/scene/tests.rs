@@ -520,3 +520,31 @@ fn the_wear_doubles_no_faster_than_every_2_k() {
         "{e}"
     );
 }
+
+/// `[sim] method` picks the pair by name: by default the 8(5,3) pair on a drive cycle and the
+/// 5(4) pair elsewhere; a name it does not know is refused with the line, the key and the
+/// three it does.
+#[test]
+fn the_integrator_is_chosen_by_name_and_a_wrong_one_is_refused() {
+    use crate::sim::integrator::Method;
+    let cycle = "[load]\nkind = \"cycle\"\ntrace = \"wmtc_part1\"\n";
+    assert_eq!(parse("").expect("paper").sim.method, Method::Dopri5);
+    assert_eq!(parse(cycle).expect("cycle").sim.method, Method::Dop853);
+    for (name, method) in [
+        ("dopri5", Method::Dopri5),
+        ("dop853", Method::Dop853),
+        ("vern9", Method::Vern9),
+    ] {
+        let s = parse(&format!("{cycle}[sim]\nmethod = \"{name}\"\n")).expect(name);
+        assert_eq!(s.sim.method, method, "{name}");
+        assert_eq!(method.name(), name);
+    }
+    let e = parse("[sim]\n\nmethod = \"rk4\"\n").expect_err("unknown pair");
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with(
+            "test.toml:3: sim.method: \"rk4\": allowed \"dop853\", \"dopri5\" or \"vern9\""
+        ),
+        "{msg}"
+    );
+}
