@@ -177,6 +177,21 @@ impl Model<'_> {
         }
     }
 
+    /// The rider's guards' values at one state (the others left at +∞), the rider evaluated
+    /// once: the sub-states that every transition re-derives from the command's value
+    /// ([`Model::derive_rider`]), so a crossing of one missed inside a step would be taken
+    /// there without its event, and the trace miss.
+    pub fn rider_guards(&self, ctx: &Ctx, t: f64, y: &State, out: &mut GuardValues) {
+        let mut memo = Memo::default();
+        for (v, guard) in out.iter_mut().zip(PRECEDENCE) {
+            *v = if matches!(guard, Guard::Rider(_)) && guard.active(self, ctx) {
+                guard.value(self, ctx, t, y, &mut memo)
+            } else {
+                f64::INFINITY
+            };
+        }
+    }
+
     /// What the located crossing of `guard` at state `y` in context `before` does.
     pub fn transition(&self, before: Ctx, t: f64, y: State, guard: Guard) -> Transition {
         let mut out = Transition {

@@ -1086,6 +1086,48 @@ impl Run<'_> {
                 }
             }
         }
+        // A guard above zero at both ends may still dip below it inside the step (the rider's
+        // command off its limit and back within one step). Where another guard cuts the step
+        // inside such a dip, the state at the cut carries the dipped guard on its wrong side
+        // unseen; the rider's sub-states would then be re-derived from the command there,
+        // without their transition (WMTC part 2 in B lost a command's coming off full throttle
+        // for 48 ms this way, and every later event moved by up to 2e-4 s). So the rider's
+        // guards are read again at the cut (one rider evaluation; the others, a full
+        // right-hand side, would cost 2.7 % of a ride, and one of them found late fires at the
+        // cut with its event): one at or below zero there that started above it crossed before
+        // the cut, and its root is located between the two.
+        if let Some((t_cut, found)) = first
+            && t_cut > step.t0
+        {
+            let s_cut = (t_cut - step.t0) / step.h;
+            let mut at_cut = [f64::INFINITY; PRECEDENCE.len()];
+            m.rider_guards(ctx, t_cut, &step.at(t_cut), &mut at_cut);
+            for (k, guard) in PRECEDENCE.into_iter().enumerate() {
+                let (start, cut) = (g0[k], at_cut[k]);
+                if guard == found || skip.contains(&guard) || !(start > 0.0 && cut <= 0.0) {
+                    continue;
+                }
+                let g = |s: f64| {
+                    let t = step.t0 + s * step.h;
+                    m.guard(ctx, guard, t, &step.at(t))
+                };
+                iterations.clear();
+                let s = root_in(
+                    g,
+                    ((0.0, start), (s_cut, cut)),
+                    step.h,
+                    trace.is_some().then_some(&mut iterations),
+                );
+                let t_root = step.t0 + s * step.h;
+                if earlier(first, t_root) {
+                    first = Some((t_root, guard));
+                    if let Some(t) = trace.as_deref_mut() {
+                        t.clear();
+                        t.extend(iterations.iter().map(|&(s, g)| (step.t0 + s * step.h, g)));
+                    }
+                }
+            }
+        }
         *g0 = *g1s;
         first
     }

@@ -1674,7 +1674,13 @@ fn the_default_ride_matches_a_tight_reference() {
     for name in [
         "wmtc_part1_config_a.toml",
         "wmtc_part1_config_b.toml",
+        "wmtc_part2_config_b.toml",
+        "paper_config_a.toml",
         "paper_config_b.toml",
+        "paper_clutch.toml",
+        "scooter_config_a.toml",
+        "scooter_config_a_corrected.toml",
+        "scooter_config_b.toml",
     ] {
         let ride = run(&scene(name));
         let reference = run(&with_sets(
