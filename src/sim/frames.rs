@@ -273,3 +273,47 @@ fn rider_frame(model: &Model, ctx: &Ctx, t: f64, y: &State) -> Option<RiderFrame
         },
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::model::Dynamics;
+    use super::super::rider::RiderCtx;
+    use super::*;
+
+    /// A frame's load at a held stop, by hand: the model's T_out there is the road's load plus
+    /// the brake's whole capacity, and the output carries what the brake cannot hold. With a
+    /// capacity of 40 N·m: a road of 50 N·m (T_out = 90) leaves 10, one of −50 pulling forward
+    /// (T_out = −10) leaves −10, one of 20 (T_out = 60) leaves nothing. Off the brake, or
+    /// moving, a frame shows T_out itself.
+    #[test]
+    fn a_held_stop_shows_what_the_brake_cannot_hold() {
+        let at = |mode, braking, t_out| {
+            let mut ctx = Ctx {
+                mode,
+                on_drum: false,
+                phase: 0,
+                motor_segment: 0,
+                rider: RiderCtx::default(),
+                lining_hot: false,
+                backward: false,
+            };
+            ctx.rider.braking = braking;
+            let d = Dynamics {
+                t_in: 0.0,
+                t_out,
+                t_brake: 40.0,
+                tau_c: 0.0,
+                alpha1: 0.0,
+                alpha2: 0.0,
+                lambda: 0.0,
+                tau_req: 0.0,
+            };
+            held_load(&ctx, &d)
+        };
+        assert_eq!(at(Mode::Rest, true, 90.0), 10.0);
+        assert_eq!(at(Mode::Rest, true, -10.0), -10.0);
+        assert_eq!(at(Mode::Rest, true, 60.0), 0.0);
+        assert_eq!(at(Mode::Rest, false, 60.0), 60.0);
+        assert_eq!(at(Mode::First, true, 60.0), 60.0);
+    }
+}

@@ -3697,3 +3697,78 @@ fn a_held_stop_shows_no_load_on_the_output() {
         assert!(held > 1000 && moving > 1000, "{held} held, {moving} moving");
     }
 }
+
+/// The rider's guards read again where another guard cuts a step (`Run::first_crossing`) are
+/// located where they cross: on every shipped scene each located root has its guard at zero
+/// (|g| at most 1e-6 in the guard's unit: a command, a speed, a torque; the ride's roots sit
+/// at 3e-10 and below). WMTC part 2 in B has the dip that needs it: the command comes off
+/// full throttle and goes back inside one step that a motor-segment crossing cuts at
+/// 539.167 s. Its two roots are where a 1e-12 reference (Verner's 9(8)) puts them, within
+/// 1e-6 s, each located once, and every search's iterations lie inside its step, the last at
+/// the located time. A bracket ended in the wrong place (`/` turned to `*`) keeps
+/// firing short of the root, each time re-derived back: seven transitions, |g| up to 6e-3.
+#[test]
+fn every_located_root_has_its_guard_at_zero() {
+    let roots = |name: &str, sets: &[&str]| {
+        let s = with_sets(name, sets);
+        let mut traced = TraceSink::default();
+        simulate(&s.system, &s.sim, &mut traced).expect("runs");
+        let mut dip = Vec::new();
+        for r in &traced.records {
+            if let SolverRecord::Root {
+                guard,
+                t,
+                residual,
+                bracket: (t0, t1),
+                iterations,
+            } = r
+            {
+                assert!(
+                    *residual <= 1e-6,
+                    "{name}: {guard} at {t} s, |g| {residual}"
+                );
+                // The search's iterations lie inside the step, and the last is the root.
+                for (ti, _) in iterations {
+                    assert!(
+                        t0 <= ti && ti <= t1,
+                        "{name}: {guard} iterates at {ti} s outside [{t0}, {t1}]"
+                    );
+                }
+                let last = iterations.last().map_or(f64::NAN, |i| i.0);
+                assert!(
+                    (last - t).abs() < 1e-9,
+                    "{name}: {guard} at {t} s, last iteration at {last} s"
+                );
+                if (539.0..539.4).contains(t) && guard.contains("saturate") {
+                    dip.push((*guard, *t));
+                }
+            }
+        }
+        dip
+    };
+    for name in [
+        "wmtc_part1_config_a.toml",
+        "wmtc_part1_config_b.toml",
+        "paper_config_a.toml",
+        "paper_config_b.toml",
+        "scooter_config_a.toml",
+        "scooter_config_b.toml",
+    ] {
+        roots(name, &[]);
+    }
+    let ride = roots("wmtc_part2_config_b.toml", &[]);
+    let reference = roots(
+        "wmtc_part2_config_b.toml",
+        &[
+            "sim.relative_tolerance=1e-12",
+            "sim.absolute_tolerance=1e-12",
+            "sim.method=vern9",
+        ],
+    );
+    let kinds = |r: &[(&'static str, f64)]| r.iter().map(|&(g, _)| g).collect::<Vec<_>>();
+    assert_eq!(kinds(&ride), ["unsaturate", "saturate_high"], "{ride:?}");
+    assert_eq!(kinds(&ride), kinds(&reference), "{reference:?}");
+    for ((g, t), (_, t_ref)) in ride.iter().zip(&reference) {
+        assert!((t - t_ref).abs() < 1e-6, "{g}: {t} s vs {t_ref} s");
+    }
+}
