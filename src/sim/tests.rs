@@ -3557,10 +3557,11 @@ fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
 /// whose slip went through zero and back was cut at another guard's root. The cut step had
 /// less clutch heat than it started with, and the run stopped on the invariant ("its slip
 /// direction is not the slip's"). It is retried at half the cut like a step with no crossing,
-/// and the lock-up is found at 163.29 s.
+/// and the lock-up is found at 163.29 s. The refused step is not counted: the run's steps are
+/// the solver trace's accepted attempts, and the trace shows the refusal as a rejection.
 #[test]
 fn a_reversal_hidden_before_another_guard_is_found() {
-    let r = with(
+    let s = with_sets(
         "wmtc_part2_config_b.toml",
         &[
             "thermal.contact_conductance_w_per_k=0.00010552856969129637",
@@ -3569,6 +3570,23 @@ fn a_reversal_hidden_before_another_guard_is_found() {
             "sim.duration_s=170",
         ],
     );
+    let mut traced = TraceSink::default();
+    let r = simulate(&s.system, &s.sim, &mut traced).expect("runs");
+    let (mut accepted, mut rejected) = (0, 0);
+    for record in &traced.records {
+        if let SolverRecord::Step { accepted: a, .. } = record {
+            if *a {
+                accepted += 1;
+            } else {
+                rejected += 1;
+            }
+        }
+    }
+    assert_eq!(
+        accepted, r.steps,
+        "accepted attempts against the run's steps"
+    );
+    assert_eq!(rejected, r.rejected_steps, "rejected attempts");
     let lock = r
         .events
         .iter()
