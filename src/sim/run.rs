@@ -1052,6 +1052,33 @@ impl Run<'_> {
         let m = &self.model;
         let mut first: Option<(f64, Guard)> = None;
         let mut iterations = Vec::new();
+        // Locates `guard`'s root between two points of the step (fractions of it, with the
+        // guard's values there) and keeps it where it comes before the earliest so far, with
+        // the root finder's iterations in `trace`.
+        let mut locate = |first: &mut Option<(f64, Guard)>,
+                          trace: &mut Option<&mut Vec<(f64, f64)>>,
+                          guard: Guard,
+                          bracket: ((f64, f64), (f64, f64))| {
+            let g = |s: f64| {
+                let t = step.t0 + s * step.h;
+                m.guard(ctx, guard, t, &step.at(t))
+            };
+            iterations.clear();
+            let s = root_in(
+                g,
+                bracket,
+                step.h,
+                trace.is_some().then_some(&mut iterations),
+            );
+            let t_root = step.t0 + s * step.h;
+            if earlier(*first, t_root) {
+                *first = Some((t_root, guard));
+                if let Some(t) = trace.as_deref_mut() {
+                    t.clear();
+                    t.extend(iterations.iter().map(|&(s, g)| (step.t0 + s * step.h, g)));
+                }
+            }
+        };
         for (k, guard) in PRECEDENCE.into_iter().enumerate() {
             let g = |s: f64| {
                 let t = step.t0 + s * step.h;
@@ -1070,21 +1097,7 @@ impl Run<'_> {
                     continue;
                 }
             };
-            iterations.clear();
-            let s = root_in(
-                g,
-                ((s0, g0), (s1, g1)),
-                step.h,
-                trace.is_some().then_some(&mut iterations),
-            );
-            let t_root = step.t0 + s * step.h;
-            if earlier(first, t_root) {
-                first = Some((t_root, guard));
-                if let Some(t) = trace.as_deref_mut() {
-                    t.clear();
-                    t.extend(iterations.iter().map(|&(s, g)| (step.t0 + s * step.h, g)));
-                }
-            }
+            locate(&mut first, &mut trace, guard, ((s0, g0), (s1, g1)));
         }
         // A guard above zero at both ends may still dip below it inside the step (the rider's
         // command off its limit and back within one step). Where another guard cuts the step
@@ -1107,25 +1120,7 @@ impl Run<'_> {
                 if guard == found || skip.contains(&guard) || !(start > 0.0 && cut <= 0.0) {
                     continue;
                 }
-                let g = |s: f64| {
-                    let t = step.t0 + s * step.h;
-                    m.guard(ctx, guard, t, &step.at(t))
-                };
-                iterations.clear();
-                let s = root_in(
-                    g,
-                    ((0.0, start), (s_cut, cut)),
-                    step.h,
-                    trace.is_some().then_some(&mut iterations),
-                );
-                let t_root = step.t0 + s * step.h;
-                if earlier(first, t_root) {
-                    first = Some((t_root, guard));
-                    if let Some(t) = trace.as_deref_mut() {
-                        t.clear();
-                        t.extend(iterations.iter().map(|&(s, g)| (step.t0 + s * step.h, g)));
-                    }
-                }
+                locate(&mut first, &mut trace, guard, ((0.0, start), (s_cut, cut)));
             }
         }
         *g0 = *g1s;
