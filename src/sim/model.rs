@@ -406,7 +406,7 @@ impl Model<'_> {
     /// the whole excess where s·u_ff = 1, so the rate is continuous across that boundary, and
     /// zero with the excess at the saturation guards, so they cannot chatter. Where
     /// s·u_ff ≤ 1 (every shipped ride) the rate is the plain one, bit for bit.
-    fn integral_rate(&self, ctx: &Ctx, r: &super::rider::RiderOut) -> f64 {
+    pub(super) fn integral_rate(&self, ctx: &Ctx, r: &super::rider::RiderOut) -> f64 {
         if ctx.rider.hold {
             return 0.0;
         }

@@ -3790,3 +3790,53 @@ fn every_located_root_has_its_guard_at_zero() {
         assert!((t - t_ref).abs() < 1e-6, "{g}: {t} s vs {t_ref} s");
     }
 }
+
+/// The rate of the rider's integral, by hand, with k_i = 0.25 /m and T_t = 1 s (Åström and
+/// Hägglund's back-calculation, and the feedback's share of it where the feedforward alone is
+/// beyond the limit; `Model::integral_rate`). Speed error e = 0.2 m/s throughout.
+/// * free: e = 0.2;
+/// * at full throttle, u_ff = 0.5, u_unsat = 1.4: e + (1 − 1.4)/(0.25·1) = 0.2 − 1.6 = −1.4;
+/// * at full brake with u_ff = −50 (a brake far too weak), u_unsat = −50.3: the excess
+///   −1·(−50.3 + 1) = 49.3, the feedback's share −1·(−50.3 + 50) = 0.3, within it, so
+///   e − (−1)·0.3/0.25 = 0.2 + 1.2 = 1.4;
+/// * the same with u_unsat = −45 (the feedback pushes back off the limit): its share
+///   −1·(−45 + 50) = −5 clamps to 0, and the rate is e;
+/// * held at a stop: 0.
+#[test]
+fn the_riders_integral_rate_by_hand() {
+    use super::model::Model;
+    use super::rider::RiderOut;
+    let s = with_sets("wmtc_part1_config_a.toml", &["load.driver_ki_per_m=0.25"]);
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let out = |feedforward: f64, unsaturated: f64, command: f64| RiderOut {
+        trace_speed: 10.2,
+        speed: 10.0,
+        error: 0.2,
+        ff_force: 0.0,
+        feedforward,
+        unsaturated,
+        command,
+        road_torque: 0.0,
+        backward: false,
+        motor_torque: None,
+    };
+    let mut ctx = m.initial_ctx();
+    ctx.rider.hold = false;
+    let rate = |saturated: i8, r: &RiderOut| {
+        let mut c = ctx;
+        c.rider.saturated = saturated;
+        m.integral_rate(&c, r)
+    };
+    let close = |x: f64, want: f64| (x - want).abs() < 1e-12;
+    let free = rate(0, &out(0.3, 0.5, 0.5));
+    assert!(close(free, 0.2), "free: {free}");
+    let high = rate(1, &out(0.5, 1.4, 1.0));
+    assert!(close(high, -1.4), "full throttle: {high}");
+    let weak = rate(-1, &out(-50.0, -50.3, -1.0));
+    assert!(close(weak, 1.4), "a brake too weak: {weak}");
+    let back = rate(-1, &out(-50.0, -45.0, -1.0));
+    assert!(close(back, 0.2), "feedback off the limit: {back}");
+    ctx.rider.set_hold(true);
+    let held = m.integral_rate(&ctx, &out(-50.0, -50.3, -1.0));
+    assert_eq!(held, 0.0, "held at a stop");
+}
