@@ -840,6 +840,24 @@ mod tests {
         assert!(worst > 0.0, "the two are not the same computation");
     }
 
+    /// On the mantissa's own range [1, 2) the exponent's scale is exactly 1, so what is left
+    /// is the table's centre power and the series about the centre: within 3 ulp of `powf`
+    /// (whose rounded exponent costs at most 0.15 ulp there) at 2^20 points; the worst is 2.5.
+    /// Centres a piece off (|δ| up to 1/43 instead of 1/129) leave the series' δ⁸ term, up to
+    /// 1.9 ulp more: 3.9.
+    #[test]
+    fn four_fifths_power_on_the_mantissa_range_is_the_series_about_each_centre() {
+        let n = 1u32 << 20;
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let m = 1.0 + (f64::from(i) + 0.37) / f64::from(n);
+            let (got, want) = (four_fifths_power(m), m.powf(0.8));
+            worst = worst.max(((got - want) / (want * f64::EPSILON)).abs());
+        }
+        assert!(worst <= 3.0, "{worst} ulp from powf");
+        assert!(worst > 0.0, "the two are not the same computation");
+    }
+
     #[test]
     fn cooling_follows_the_rim_speed_law() {
         let c = Cooling {
