@@ -1052,6 +1052,11 @@ impl Run<'_> {
         let m = &self.model;
         let mut first: Option<(f64, Guard)> = None;
         let mut iterations = Vec::new();
+        // A guard's value at the fraction s of the step, from its dense output.
+        let guard_at = |guard: Guard, s: f64| {
+            let t = step.t0 + s * step.h;
+            m.guard(ctx, guard, t, &step.at(t))
+        };
         // Locates `guard`'s root between two points of the step (fractions of it, with the
         // guard's values there) and keeps it where it comes before the earliest so far, with
         // the root finder's iterations in `trace`.
@@ -1059,13 +1064,9 @@ impl Run<'_> {
                           trace: &mut Option<&mut Vec<(f64, f64)>>,
                           guard: Guard,
                           bracket: ((f64, f64), (f64, f64))| {
-            let g = |s: f64| {
-                let t = step.t0 + s * step.h;
-                m.guard(ctx, guard, t, &step.at(t))
-            };
             iterations.clear();
             let s = root_in(
-                g,
+                |s| guard_at(guard, s),
                 bracket,
                 step.h,
                 trace.is_some().then_some(&mut iterations),
@@ -1080,14 +1081,10 @@ impl Run<'_> {
             }
         };
         for (k, guard) in PRECEDENCE.into_iter().enumerate() {
-            let g = |s: f64| {
-                let t = step.t0 + s * step.h;
-                m.guard(ctx, guard, t, &step.at(t))
-            };
             if skip.contains(&guard) {
                 continue;
             }
-            let ((s0, g0), (s1, g1)) = match crossing(g0[k], g1s[k], g) {
+            let ((s0, g0), (s1, g1)) = match crossing(g0[k], g1s[k], |s| guard_at(guard, s)) {
                 None => continue,
                 Some(Crossing::Within(a, b)) => (a, b),
                 Some(Crossing::AtStart) => {

@@ -2328,6 +2328,29 @@ fn first_gear_cools_the_drum_as_its_own_speed_says() {
     }
 }
 
+/// A located root's search in the solver trace: its iterations lie inside the step that
+/// bracketed it, and the last of them is the located time.
+fn assert_root_located_in_its_step(
+    name: &str,
+    guard: &str,
+    (t0, t1): (f64, f64),
+    iterations: &[(f64, f64)],
+    t: f64,
+) {
+    assert!(!iterations.is_empty(), "{name}: {guard} at {t}");
+    for &(ti, _) in iterations {
+        assert!(
+            t0 <= ti && ti <= t1,
+            "{name}: {guard} iterates at {ti} s outside [{t0}, {t1}]"
+        );
+    }
+    let last = iterations.last().map_or(f64::NAN, |i| i.0);
+    assert!(
+        (last - t).abs() < 1e-9,
+        "{name}: {guard} at {t} s, last iteration at {last} s"
+    );
+}
+
 /// Asks for no frames but for the solver trace, and keeps it.
 #[derive(Default)]
 struct TraceSink {
@@ -2403,19 +2426,8 @@ fn the_solver_trace_locates_each_root_inside_its_step() {
     }
     assert_eq!(passed as u64, with.steps);
     assert!(!modes.contains(&"shift (slip −)"), "{modes:?}");
-    for (guard, (t0, t1), iterations, t) in &roots {
-        assert!(!iterations.is_empty(), "{guard} at {t}");
-        for (ti, _) in iterations.iter() {
-            assert!(
-                t0 <= ti && ti <= t1,
-                "{guard}: iteration at {ti} outside [{t0}, {t1}]"
-            );
-        }
-        let last = iterations.last().expect("iterations").0;
-        assert!(
-            (last - t).abs() < 1e-9,
-            "{guard}: last iteration {last}, root {t}"
-        );
+    for (guard, bracket, iterations, t) in &roots {
+        assert_root_located_in_its_step("paper_config_b.toml", guard, *bracket, iterations, *t);
     }
     let lock_up = roots
         .iter()
@@ -3737,7 +3749,7 @@ fn every_located_root_has_its_guard_at_zero() {
                 guard,
                 t,
                 residual,
-                bracket: (t0, t1),
+                bracket,
                 iterations,
             } = r
             {
@@ -3745,18 +3757,7 @@ fn every_located_root_has_its_guard_at_zero() {
                     *residual <= 1e-6,
                     "{name}: {guard} at {t} s, |g| {residual}"
                 );
-                // The search's iterations lie inside the step, and the last is the root.
-                for (ti, _) in iterations {
-                    assert!(
-                        t0 <= ti && ti <= t1,
-                        "{name}: {guard} iterates at {ti} s outside [{t0}, {t1}]"
-                    );
-                }
-                let last = iterations.last().map_or(f64::NAN, |i| i.0);
-                assert!(
-                    (last - t).abs() < 1e-9,
-                    "{name}: {guard} at {t} s, last iteration at {last} s"
-                );
+                assert_root_located_in_its_step(name, guard, *bracket, iterations, *t);
                 if (539.0..539.4).contains(t) && guard.contains("saturate") {
                     dip.push((*guard, *t));
                 }
