@@ -484,6 +484,12 @@ impl<const N: usize> Dop853<N> {
         }
     }
 
+    /// Stages 2 to 11 of the last accepted step, those strictly inside it, with their
+    /// nodes ([`super::integrator::Stepper::inside_stages`]).
+    pub fn inside_stages(&self) -> (&'static [f64], &[[f64; N]]) {
+        (&C[2..=11], &self.k[2..=11])
+    }
+
     /// Builds the 7th-order dense output of `step`, the last step this stepper took (three
     /// more evaluations; nothing when it is built already).
     pub fn dense(&mut self, f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N], step: &mut Step<N>) {

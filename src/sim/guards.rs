@@ -61,6 +61,22 @@ pub(super) const PRECEDENCE: [Guard; 19] = {
     ]
 };
 
+/// The places in [`PRECEDENCE`] of the guards that read only the shaft speeds
+/// ([`Guard::reads_speeds_only`]).
+pub(super) const SPEED_GUARDS: [usize; 7] = {
+    let mut out = [0; 7];
+    let (mut k, mut n) = (0, 0);
+    while k < PRECEDENCE.len() {
+        if PRECEDENCE[k].reads_speeds_only() {
+            out[n] = k;
+            n += 1;
+        }
+        k += 1;
+    }
+    assert!(n == out.len(), "SPEED_GUARDS lists every speed guard");
+    out
+};
+
 /// The value of every guard at one state, in [`PRECEDENCE`] order.
 pub(super) type GuardValues = [f64; PRECEDENCE.len()];
 
@@ -97,6 +113,21 @@ impl Guard {
             // The shoes, the pedal, the feedforward's side, the trace miss and the lining's
             // rating each flip one flag, which the same guard then watches the other way.
             other => other,
+        }
+    }
+
+    /// Whether the guard reads nothing of the state but the two shaft speeds ω1 and ω2 (with
+    /// the context and the model's constants), so that its value at a step's inside stages
+    /// can be read from their derivatives ([`super::integrator::Stepper::inside_stages`]).
+    pub const fn reads_speeds_only(self) -> bool {
+        use DrivetrainGuard as D;
+        match self {
+            Guard::Drivetrain(D::Shoe | D::LockUp | D::Downshift | D::Stop) | Guard::Motor(_) => {
+                true
+            }
+            Guard::Drivetrain(D::Upshift | D::BreakAway | D::Unhold | D::Start | D::RollBack)
+            | Guard::Rider(_)
+            | Guard::Lining => false,
         }
     }
 
@@ -175,6 +206,16 @@ impl Model<'_> {
                 f64::INFINITY
             };
         }
+    }
+
+    /// A bound on how fast the guards that read only the shaft speeds change with them
+    /// ([`Guard::reads_speeds_only`]): each changes by at most this times |Δω1| + |Δω2|. The
+    /// shoes' guard reads the carrier's speed, the lock-up guard the slip, the stop guard the
+    /// lower speed, the motor's the input speed (slopes of 1), and the downshift guard the
+    /// one-way clutch's overrun ω2/n2 − ω1/n1.
+    pub fn speed_guard_slope(&self) -> f64 {
+        let g = &self.sys.gearbox;
+        1.0_f64.max(1.0 / g.first_ratio).max(1.0 / g.second_ratio)
     }
 
     /// The rider's guards' values at one state (the others left at +∞), the rider evaluated

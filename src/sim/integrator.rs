@@ -282,6 +282,8 @@ impl<const N: usize> Control<N> {
 pub struct Dopri5<const N: usize> {
     /// Tolerances, step size, counters.
     pub c: Control<N>,
+    /// Stages 2 to 5 of the last accepted step, the ones inside it (c = 1/5, 3/10, 4/5, 8/9).
+    inside: Box<[[f64; N]; 4]>,
 }
 
 /// One attempted step: its size, its error norm (≤ 1 passes) and whether it was accepted.
@@ -343,6 +345,7 @@ impl<const N: usize> Dopri5<N> {
     pub fn new(tol: Tolerances, h0: f64) -> Self {
         Dopri5 {
             c: Control::new(tol, h0),
+            inside: Box::new([[0.0; N]; 4]),
         }
     }
 
@@ -409,6 +412,7 @@ impl<const N: usize> Dopri5<N> {
             };
             if err <= 1.0 {
                 self.c.h = (h * factor).min(self.c.tol.max_step);
+                *self.inside = [k2, k3, k4, k5];
                 let mut rcont = [[0.0; N]; 10];
                 for i in 0..N {
                     let ydiff = y1[i] - y[i];
@@ -528,6 +532,18 @@ impl<const N: usize> Stepper<N> {
         }
     }
 
+    /// The stages strictly inside the last accepted step: their nodes c (the fractions of
+    /// the step they are evaluated at) and their derivatives, in stage order. A stage's state
+    /// is of lower order than the step's, but each component whose derivative is another
+    /// component (θ̇ = ω) gives that component's value at the stage exactly.
+    pub fn inside_stages(&self) -> (&'static [f64], &[[f64; N]]) {
+        match self {
+            Stepper::Dopri5(s) => (&[C2, C3, C4, C5], &s.inside[..]),
+            Stepper::Dop853(s) => s.inside_stages(),
+            Stepper::Vern9(s) => s.inside_stages(),
+        }
+    }
+
     /// What the stepper keeps between steps.
     pub fn control(&mut self) -> &mut Control<N> {
         match self {
@@ -635,6 +651,44 @@ pub(super) mod tests {
         let accepted: Vec<bool> = c.attempts.iter().flatten().map(|a| a.accepted).collect();
         assert_eq!(accepted, [false, false, false]);
         assert_eq!((c.h, c.rejected), (0.05, 5));
+    }
+
+    /// The inside stages of each pair, on θ' = ω, ω' = a (ω linear in t): every stage's state
+    /// has ω = ω0 + a·c·h exactly (the stage's couplings sum to its node c), so its θ-rate
+    /// read back at node c is that, to rounding; the nodes lie strictly inside the step, and
+    /// there are 4, 10 and 13 of them (stages 2 to 5, 2 to 11, 2 to 14). A stage paired with
+    /// another's node is off by a·h·Δc, at least 0.0067·a·h.
+    #[test]
+    fn the_inside_stages_carry_their_nodes_speeds() {
+        let (w0, a, h) = (3.0, 40.0, 0.25);
+        for (method, count) in [
+            (Method::Dopri5, 4),
+            (Method::Dop853, 10),
+            (Method::Vern9, 13),
+        ] {
+            let tol = Tolerances {
+                rtol: 1.0,
+                atol: 1.0,
+                max_step: h,
+            };
+            let mut stepper = Stepper::<2>::new(method, tol, h);
+            let mut f = |_: f64, y: &[f64; 2]| [y[1], a];
+            let y0 = [0.0, w0];
+            let f0 = f(0.0, &y0);
+            let step = stepper.step(&mut f, 0.0, &y0, &f0, 1.0).expect("a step");
+            assert_eq!(step.h, h, "{method:?}");
+            let (nodes, stages) = stepper.inside_stages();
+            assert_eq!((nodes.len(), stages.len()), (count, count), "{method:?}");
+            for (&c, k) in nodes.iter().zip(stages) {
+                assert!(0.0 < c && c < 1.0, "{method:?}: node {c}");
+                let exact = w0 + a * c * h;
+                assert!(
+                    (k[0] - exact).abs() < 1e-12,
+                    "{method:?} at c = {c}: {} vs {exact}",
+                    k[0]
+                );
+            }
+        }
     }
 
     /// y' = −y on one component, y'' = −y on two more: exact solutions known.

@@ -2,7 +2,7 @@
 //! the model ([`super::model`]) and its subsystems say what happens at each state.
 
 use super::frames::FrameSampler;
-use super::guards::{Guard, GuardValues, MAX_SETTLE, PRECEDENCE};
+use super::guards::{Guard, GuardValues, MAX_SETTLE, PRECEDENCE, SPEED_GUARDS};
 use super::integrator::{self, Step, Stepper, locate_root_traced};
 use super::model::{Ctx, Mode, Model, sign};
 use super::shifts::ShiftTracker;
@@ -252,6 +252,10 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
     }
     Ok(())
 }
+
+/// The earliest inside stage's node at which each of [`SPEED_GUARDS`] was seen at or below
+/// zero (+∞ where none was): [`Run::stage_dips`].
+type SpeedDips = [f64; SPEED_GUARDS.len()];
 
 /// Whether the slip heat, which only grows, fell from `q0` to `q1` J by more than rounding:
 /// 1e-9 of it, or 1e-9 J near zero.
@@ -798,6 +802,7 @@ impl Run<'_> {
         // guard locates it.
         let (q0, q1) = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
         let crosses = g1s.iter().any(|g| *g <= 0.0);
+        let dips = self.stage_dips(&ctx, &lp.stepper, (&lp.g0, &g1s), (step.h, &step.y1));
         if !crosses && hides_a_reversal(q0, q1, step.h) {
             lp.stepper.control().refuse_last(0.5 * step.h);
             return Ok(None);
@@ -830,7 +835,7 @@ impl Run<'_> {
         };
         // The dense output only where something reads inside the step: a guard at or below
         // zero at its end (a crossing to locate), a peak, the frames, the solver trace.
-        if self.frames.is_some() || lp.tracing || crosses || turns.any() {
+        if self.frames.is_some() || lp.tracing || crosses || dips.is_some() || turns.any() {
             lp.stepper.dense(&mut f, &mut step);
         }
         let g_start = lp.g0;
@@ -842,6 +847,7 @@ impl Run<'_> {
             &ctx,
             &step,
             (&mut lp.g0, &g1s),
+            dips.as_ref(),
             &lp.spent,
             lp.tracing.then_some(&mut lp.root_trace),
         );
@@ -1034,10 +1040,77 @@ impl Run<'_> {
         }
     }
 
+    /// Where a guard that reads only the shaft speeds ([`Guard::reads_speeds_only`]), above
+    /// zero at both ends of the step just taken (`g0`, `g1`), is at or below zero at one of
+    /// its inside stages: the earliest such stage's node, by guard in [`PRECEDENCE`] order
+    /// (+∞ for the others). A guard can dip through zero and back within one step, which its
+    /// ends do not show: a slip that touches zero between two slipping ends (a rider with 23
+    /// times the default gain locked up 10 s late, WMTC part 1 in A, random overrides), the
+    /// motor's speed below a table point and back. The stages' derivatives carry the speeds
+    /// there (θ̇ = ω), so the look costs no evaluation; a stage's state is only an
+    /// approximation, and [`Run::first_crossing`] reads the dense output at the node before
+    /// it takes the dip.
+    fn stage_dips(
+        &self,
+        ctx: &Ctx,
+        stepper: &integrator::Stepper<{ st::N }>,
+        (g0, g1): (&GuardValues, &GuardValues),
+        (h, y1): (f64, &State),
+    ) -> Option<SpeedDips> {
+        // The box of the stages' speeds. Each guard is concave in the speeds, so its least
+        // value over the box, at a corner, bounds its values at the stages from below.
+        let (nodes, stages) = stepper.inside_stages();
+        let (mut lo1, mut hi1) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut lo2, mut hi2) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in stages {
+            let (w1, w2) = (k[st::THETA1], k[st::THETA2]);
+            lo1 = if w1 < lo1 { w1 } else { lo1 };
+            hi1 = if w1 > hi1 { w1 } else { hi1 };
+            lo2 = if w2 < lo2 { w2 } else { lo2 };
+            hi2 = if w2 > hi2 { w2 } else { hi2 };
+        }
+        // How far the box strays from each end's speeds, |Δω1| + |Δω2| at the most: a guard
+        // further above zero at either end than its slope times that cannot reach zero in it.
+        let slope = self.model.speed_guard_slope();
+        let reach = |y: &State| {
+            let (w1, w2) = (y[st::OMEGA1], y[st::OMEGA2]);
+            slope
+                * ((lo1 - w1).abs().max((hi1 - w1).abs()) + (lo2 - w2).abs().max((hi2 - w2).abs()))
+        };
+        let reach = (reach(&self.y), reach(y1));
+        let mut y = self.y;
+        let mut guard_at = |j: usize, c: f64, (w1, w2): (f64, f64)| {
+            y[st::OMEGA1] = w1;
+            y[st::OMEGA2] = w2;
+            self.model.guard(ctx, PRECEDENCE[j], self.t + c * h, &y)
+        };
+        let mut dips: Option<SpeedDips> = None;
+        for (n, j) in SPEED_GUARDS.into_iter().enumerate() {
+            if !(g0[j] > 0.0 && g0[j] <= reach.0 && g1[j] > 0.0 && g1[j] <= reach.1) {
+                continue;
+            }
+            // Four corners are cheaper than ten or thirteen stages, not than four.
+            let corners = [(lo1, lo2), (lo1, hi2), (hi1, lo2), (hi1, hi2)];
+            if stages.len() > corners.len()
+                && corners.into_iter().all(|w| guard_at(j, 0.5, w) > 0.0)
+            {
+                continue;
+            }
+            for (&c, k) in nodes.iter().zip(stages) {
+                let earliest = dips.map_or(f64::INFINITY, |d| d[n]);
+                if c < earliest && guard_at(j, c, (k[st::THETA1], k[st::THETA2])) <= 0.0 {
+                    dips.get_or_insert([f64::INFINITY; SPEED_GUARDS.len()])[n] = c;
+                }
+            }
+        }
+        dips
+    }
+
     /// The earliest located crossing of an armed guard within `step`, if any; roots at the
     /// same instant are taken in [`PRECEDENCE`] order. `g0` holds the guards at the step's
-    /// start and is left holding them at its end; `skip` are guards that crossed at this
-    /// step's start already without changing anything.
+    /// start and is left holding them at its end; `dips` are the nodes where a stage saw a
+    /// guard at or below zero that both ends have above it ([`Run::stage_dips`]); `skip` are
+    /// guards that crossed at this step's start already without changing anything.
     ///
     /// With `trace`, it is left holding the root finder's iterations (t, g) for the crossing
     /// returned.
@@ -1046,6 +1119,7 @@ impl Run<'_> {
         ctx: &Ctx,
         step: &Step<{ st::N }>,
         (g0, g1s): (&mut GuardValues, &GuardValues),
+        dips: Option<&SpeedDips>,
         skip: &[Guard],
         mut trace: Option<&mut Vec<(f64, f64)>>,
     ) -> Option<(f64, Guard)> {
@@ -1095,6 +1169,23 @@ impl Run<'_> {
                 }
             };
             locate(&mut first, &mut trace, guard, ((s0, g0), (s1, g1)));
+        }
+        // A dip a stage saw, where the dense output confirms it at the stage's node: the
+        // guard crossed between the step's start and that node.
+        for (&s_dip, k) in dips.into_iter().flatten().zip(SPEED_GUARDS) {
+            let guard = PRECEDENCE[k];
+            if !s_dip.is_finite() || skip.contains(&guard) {
+                continue;
+            }
+            let at_dip = guard_at(guard, s_dip);
+            if at_dip <= 0.0 {
+                locate(
+                    &mut first,
+                    &mut trace,
+                    guard,
+                    ((0.0, g0[k]), (s_dip, at_dip)),
+                );
+            }
         }
         // A guard above zero at both ends may still dip below it inside the step (the rider's
         // command off its limit and back within one step). Where another guard cuts the step

@@ -3841,3 +3841,126 @@ fn the_riders_integral_rate_by_hand() {
     let held = m.integral_rate(&ctx, &out(-50.0, -50.3, -1.0));
     assert_eq!(held, 0.0, "held at a stop");
 }
+
+/// A slip that touches zero inside one step, between two slipping ends: with a rider of 23
+/// times the default gain (7.03 per km/h) and a light rear wheel (0.0169 kg·m²), WMTC part 1
+/// in A locks up at 195.125 s, where a Verner 9(8) reference at 1e-12 puts it (within 6e-8 s).
+/// Read only at its step's ends the slip never showed below zero, and the clutch slipped on
+/// for ten more seconds: lock-up at 205.08 s (random overrides against their references,
+/// 2026-12-25). The located root is the lock-up guard's, from a dip a stage saw.
+#[test]
+fn a_slip_that_touches_zero_inside_a_step_locks_up() {
+    let lock_up = |extra: &[&str]| {
+        let mut sets = vec![
+            "load.driver_kp_per_km_h=7.028662513475398",
+            "load.rear_wheel_inertia_kg_m2=0.01692832425465649",
+            "sim.duration_s=196",
+        ];
+        sets.extend_from_slice(extra);
+        let s = with_sets("wmtc_part1_config_a.toml", &sets);
+        let mut traced = TraceSink::default();
+        let r = simulate(&s.system, &s.sim, &mut traced).expect("runs");
+        let t = times_within(&r, EventKind::LockUp, 190.0, 196.0);
+        assert_eq!(t.len(), 1, "{extra:?}: lock-ups {t:?}");
+        let located = traced.records.iter().any(
+            |rec| matches!(rec, SolverRecord::Root { guard: "lock_up", t: at, .. } if *at == t[0]),
+        );
+        (t[0], located)
+    };
+    let (ride, located) = lock_up(&[]);
+    let (reference, _) = lock_up(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    assert!((ride - reference).abs() < 1e-6, "{ride} s vs {reference} s");
+    assert!(located, "the lock-up at {ride} s is a located root");
+}
+
+/// The guards that a step's stages are read for (`Guard::reads_speeds_only`) read nothing but
+/// the two speeds, change by at most `Model::speed_guard_slope` times |Δω1| + |Δω2|, and are
+/// concave in them, so that the least of a box's corners bounds them over the box (what
+/// `Run::stage_dips` takes for granted). Checked at random pairs of speeds, in every mode of
+/// both configurations, on the scooter (its motor map) with a second ratio of 0.4 (slope 2.5).
+#[test]
+fn the_speed_guards_read_the_speeds_alone_within_their_slope_and_concave() {
+    use crate::sim::guards::{PRECEDENCE, SPEED_GUARDS};
+    use crate::sim::model::{Ctx, Mode, Model};
+    let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for config in ["A", "B"] {
+        let s = with_sets(
+            "scooter_config_a.toml",
+            &[
+                &format!("gearbox.configuration=\"{config}\""),
+                "gearbox.second_ratio=0.4",
+            ],
+        );
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        let slope = m.speed_guard_slope();
+        assert_eq!(slope, 2.5);
+        let y0 = m.initial_state();
+        let modes = [
+            Mode::Rest,
+            Mode::First,
+            Mode::Second,
+            Mode::Held,
+            Mode::Shift(1.0),
+            Mode::Shift(-1.0),
+        ];
+        for mode in modes {
+            for (on_drum, backward, motor_segment) in
+                [(false, false, 3), (true, false, 20), (true, true, 0)]
+            {
+                let ctx = Ctx {
+                    mode,
+                    on_drum,
+                    backward,
+                    motor_segment,
+                    ..m.initial_ctx()
+                };
+                for _ in 0..200 {
+                    let mut ya = y0;
+                    let mut yb = y0;
+                    for i in [crate::sim::state::OMEGA1, crate::sim::state::OMEGA2] {
+                        ya[i] = uniform(-100.0, 1200.0);
+                        yb[i] = uniform(-100.0, 1200.0);
+                    }
+                    let mut ym = ya;
+                    for i in 0..ym.len() {
+                        ym[i] = 0.5 * (ya[i] + yb[i]);
+                    }
+                    // The other components moved far: the speed guards must not see them.
+                    let mut yo = ya;
+                    for (i, v) in yo.iter_mut().enumerate() {
+                        if i != crate::sim::state::OMEGA1 && i != crate::sim::state::OMEGA2 {
+                            *v = uniform(-1e3, 1e3);
+                        }
+                    }
+                    for k in SPEED_GUARDS {
+                        let g = |y: &State| m.guard(&ctx, PRECEDENCE[k], 0.0, y);
+                        let (a, b, mid) = (g(&ya), g(&yb), g(&ym));
+                        if !(a.is_finite() && b.is_finite()) {
+                            assert_eq!((a, b), (f64::INFINITY, f64::INFINITY), "{mode:?}");
+                            continue;
+                        }
+                        let dw = (ya[crate::sim::state::OMEGA1] - yb[crate::sim::state::OMEGA1])
+                            .abs()
+                            + (ya[crate::sim::state::OMEGA2] - yb[crate::sim::state::OMEGA2]).abs();
+                        let name = PRECEDENCE[k].name();
+                        assert_eq!(g(&yo), a, "{name} in {mode:?} reads more than the speeds");
+                        assert!(
+                            (a - b).abs() <= slope * dw * (1.0 + 1e-12) + 1e-9,
+                            "{name}: slope"
+                        );
+                        assert!(
+                            mid >= 0.5 * (a + b) - 1e-9,
+                            "{name} in {mode:?}: not concave"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -697,6 +697,12 @@ impl<const N: usize> Vern9<N> {
         }
     }
 
+    /// Stages 2 to 14 of the last accepted step, those strictly inside it, with their
+    /// nodes ([`super::integrator::Stepper::inside_stages`]).
+    pub fn inside_stages(&self) -> (&'static [f64], &[[f64; N]]) {
+        (&C[2..=14], &self.k[2..=14])
+    }
+
     /// Builds the 9th-order interpolant of `step`, the last step this stepper took (nine more
     /// evaluations; nothing when it is built already).
     pub fn dense(&mut self, f: &mut impl FnMut(f64, &[f64; N]) -> [f64; N], step: &mut Step<N>) {
