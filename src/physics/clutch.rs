@@ -1407,6 +1407,14 @@ mod tests {
                 Box::new(|p| p.lining_end = p.lining_start),
                 "lining_end_deg",
             ),
+            // A finite end past 180° (an 81° lining, within the 120° pitch of three shoes).
+            (
+                Box::new(|p| {
+                    p.lining_start = deg_to_rad(100.0);
+                    p.lining_end = deg_to_rad(181.0);
+                }),
+                "lining_start_deg < lining_end_deg <= 180",
+            ),
             (Box::new(|p| p.shoe_mass = 0.0), "shoe_mass_kg"),
             (Box::new(|p| p.drum_radius = 0.0), "drum_radius_mm"),
             (Box::new(|p| p.lining_width = -1.0), "lining_width_mm"),
