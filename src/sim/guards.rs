@@ -77,6 +77,27 @@ pub(super) const SPEED_GUARDS: [usize; 7] = {
     out
 };
 
+/// The place in [`PRECEDENCE`] of the trace miss, which reads |e| alone: each stage's
+/// derivative carries e² (the squared error's rate), so it too is read at a step's stages.
+pub(super) const MISS: usize = {
+    let mut k = 0;
+    while !matches!(PRECEDENCE[k], Guard::Rider(RiderGuard::Miss)) {
+        k += 1;
+    }
+    k
+};
+
+/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`].
+pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 1] = {
+    let mut out = [MISS; SPEED_GUARDS.len() + 1];
+    let mut k = 0;
+    while k < SPEED_GUARDS.len() {
+        out[k] = SPEED_GUARDS[k];
+        k += 1;
+    }
+    out
+};
+
 /// The value of every guard at one state, in [`PRECEDENCE`] order.
 pub(super) type GuardValues = [f64; PRECEDENCE.len()];
 

@@ -43,7 +43,7 @@ impl RiderCtx {
 }
 
 /// What the rider does at an instant (see `physics::cycle`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct RiderOut {
     /// v_trace(t), m/s.
     pub trace_speed: f64,
@@ -111,9 +111,14 @@ impl RiderGuard {
     }
 
     pub fn value(self, m: &Model, ctx: &Ctx, t: f64, y: &State, memo: &mut Memo) -> f64 {
-        let Some(r) = memo.rider(m, ctx, t, y) else {
-            return f64::INFINITY;
-        };
+        match memo.rider(m, ctx, t, y) {
+            Some(r) => self.value_of(m, ctx, &r),
+            None => f64::INFINITY,
+        }
+    }
+
+    /// The guard's value from the rider's command `r` at the state.
+    pub fn value_of(self, m: &Model, ctx: &Ctx, r: &RiderOut) -> f64 {
         let u = r.unsaturated;
         match self {
             RiderGuard::Pedal if ctx.rider.braking => -u,

@@ -2,9 +2,10 @@
 //! the model ([`super::model`]) and its subsystems say what happens at each state.
 
 use super::frames::FrameSampler;
-use super::guards::{Guard, GuardValues, MAX_SETTLE, PRECEDENCE, SPEED_GUARDS};
+use super::guards::{Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS};
 use super::integrator::{self, Step, Stepper, locate_root_traced};
 use super::model::{Ctx, Mode, Model, sign};
+use super::rider::{RiderGuard, RiderOut};
 use super::shifts::ShiftTracker;
 use super::state::{self as st, State};
 use super::{
@@ -122,25 +123,25 @@ enum Crossing {
     AtStart,
 }
 
-/// Where a guard that ends the step at or below zero first crosses it: over the whole step
-/// when the guard starts above zero; otherwise (a guard that started at zero after a
-/// transition, rising, and came down again within the step) between the last of 16 samples of
-/// the dense output above zero and the first after it at or below zero; at the start when no
-/// sample is above zero and the guard falls.
-fn crossing(g0: f64, g1: f64, g: impl Fn(f64) -> f64) -> Option<Crossing> {
+/// Where a guard at or below zero at `s1` (a fraction of the step: its end, or a stage's node)
+/// first crosses it: over the whole stretch when the guard starts above zero; otherwise (a
+/// guard that started at zero after a transition, rising, and came down again) between the
+/// last of 16 samples of the dense output above zero and the first after it at or below zero;
+/// at the start when no sample is above zero and the guard falls.
+fn crossing(g0: f64, (s1, g1): (f64, f64), g: impl Fn(f64) -> f64) -> Option<Crossing> {
     if g1 > 0.0 || g1.is_nan() {
         return None;
     }
     if g0 > 0.0 {
-        return Some(Crossing::Within((0.0, g0), (1.0, g1)));
+        return Some(Crossing::Within((0.0, g0), (s1, g1)));
     }
     if g0.is_nan() {
         return None;
     }
     let mut above = None;
-    let mut first_sample = (1.0, g1);
+    let mut first_sample = (s1, g1);
     for i in 1..=16 {
-        let s = i as f64 / 16.0;
+        let s = s1 * f64::from(i) / 16.0;
         let v = if i == 16 { g1 } else { g(s) };
         if i == 1 {
             first_sample = (s, v);
@@ -151,7 +152,7 @@ fn crossing(g0: f64, g1: f64, g: impl Fn(f64) -> f64) -> Option<Crossing> {
             None => {}
         }
     }
-    // No sample above zero: an excursion shorter than a sixteenth of the step, nearer the
+    // No sample above zero: an excursion shorter than a sixteenth of the stretch, nearer the
     // start, where the guard grows at first order from zero. Halving towards the start finds
     // it if it is there.
     let mut below = first_sample;
@@ -176,8 +177,12 @@ fn merge_breakpoints(mut b: Vec<f64>, duration: f64) -> Vec<f64> {
     b
 }
 
+/// How close in time a located root is to the guard's true root: the root finder's tolerance.
+const ROOT_TOLERANCE_S: f64 = 1e-12;
+
 /// The root of `g` in the bracket (s0, g0 > 0), (s1, g1 ≤ 0), in units of a step of `h` s,
-/// located to 1e-12 s. With `iterations`, it is left holding the root finder's samples (s, g).
+/// located to [`ROOT_TOLERANCE_S`]. With `iterations`, it is left holding the root finder's
+/// samples (s, g).
 fn root_in(
     g: impl Fn(f64) -> f64,
     ((s0, g0), (s1, g1)): ((f64, f64), (f64, f64)),
@@ -189,7 +194,7 @@ fn root_in(
         |u| g(s0 + u * width),
         g0,
         g1,
-        1e-12 / (h * width).max(1e-12),
+        ROOT_TOLERANCE_S / (h * width).max(ROOT_TOLERANCE_S),
         iterations.as_deref_mut(),
     );
     if let Some(it) = iterations {
@@ -253,9 +258,9 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
     Ok(())
 }
 
-/// The earliest inside stage's node at which each of [`SPEED_GUARDS`] was seen at or below
+/// The earliest inside stage's node at which each of [`STAGE_GUARDS`] was seen at or below
 /// zero (+∞ where none was): [`Run::stage_dips`].
-type SpeedDips = [f64; SPEED_GUARDS.len()];
+type StageDips = [f64; STAGE_GUARDS.len()];
 
 /// Whether the slip heat, which only grows, fell from `q0` to `q1` J by more than rounding:
 /// 1e-9 of it, or 1e-9 J near zero.
@@ -486,6 +491,8 @@ struct Loop {
     spent_at: Option<f64>,
     /// Crossings taken in a row at the start of their step (no time between them).
     at_instant: usize,
+    /// The last crossing taken: its time and guard.
+    taken: Option<(f64, Guard)>,
 }
 
 impl Run<'_> {
@@ -669,6 +676,7 @@ impl Run<'_> {
             root_trace: Vec::new(),
             spent: Vec::new(),
             spent_at: None,
+            taken: None,
             at_instant: 0,
         };
         let result = self.steps_until_stop(sink, &mut lp);
@@ -848,7 +856,10 @@ impl Run<'_> {
             &step,
             (&mut lp.g0, &g1s),
             dips.as_ref(),
-            &lp.spent,
+            (
+                &lp.spent,
+                lp.taken.filter(|&(t, _)| t == step.t0).map(|(_, g)| g),
+            ),
             lp.tracing.then_some(&mut lp.root_trace),
         );
         // The step cut at the crossing, a copy made only where there is one (a step is ten
@@ -932,6 +943,7 @@ impl Run<'_> {
         self.y = taken.y1;
         let before = (self.ctx, self.y);
         let mut stop = self.fire(sink, guard)?;
+        lp.taken = Some((self.t, guard));
         if t_root == step.t0 && (self.ctx, self.y) == before {
             // A crossing at the step's start that changes nothing is not taken again there.
             lp.spent_at = Some(self.t);
@@ -1056,7 +1068,7 @@ impl Run<'_> {
         stepper: &integrator::Stepper<{ st::N }>,
         (g0, g1): (&GuardValues, &GuardValues),
         (h, y1): (f64, &State),
-    ) -> Option<SpeedDips> {
+    ) -> Option<StageDips> {
         // The box of the stages' speeds. Each guard is concave in the speeds, so its least
         // value over the box, at a corner, bounds its values at the stages from below.
         let (nodes, stages) = stepper.inside_stages();
@@ -1084,7 +1096,7 @@ impl Run<'_> {
             y[st::OMEGA2] = w2;
             self.model.guard(ctx, PRECEDENCE[j], self.t + c * h, &y)
         };
-        let mut dips: Option<SpeedDips> = None;
+        let mut dips: Option<StageDips> = None;
         for (n, j) in SPEED_GUARDS.into_iter().enumerate() {
             if !(g0[j] > 0.0 && g0[j] <= reach.0 && g1[j] > 0.0 && g1[j] <= reach.1) {
                 continue;
@@ -1099,7 +1111,32 @@ impl Run<'_> {
             for (&c, k) in nodes.iter().zip(stages) {
                 let earliest = dips.map_or(f64::INFINITY, |d| d[n]);
                 if c < earliest && guard_at(j, c, (k[st::THETA1], k[st::THETA2])) <= 0.0 {
-                    dips.get_or_insert([f64::INFINITY; SPEED_GUARDS.len()])[n] = c;
+                    dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = c;
+                }
+            }
+        }
+        // The trace miss reads |e| alone, and each stage's derivative carries e² (the squared
+        // error's rate). It is monotone in |e|, so its least value over the stages is at the
+        // least or the largest of them.
+        let (n, k) = (SPEED_GUARDS.len(), MISS);
+        if self.model.cycle().is_some() && g0[k] > 0.0 && g0[k].is_finite() && g1[k] > 0.0 {
+            let miss = |e2: f64| {
+                let r = RiderOut {
+                    error: e2.sqrt(),
+                    ..RiderOut::default()
+                };
+                RiderGuard::Miss.value_of(&self.model, ctx, &r)
+            };
+            let squares = stages.iter().map(|k| k[st::SQUARED_ERROR]);
+            let (lo, hi) = squares.fold((f64::INFINITY, 0.0_f64), |(lo, hi), e2| {
+                (lo.min(e2), hi.max(e2))
+            });
+            if miss(lo) <= 0.0 || miss(hi) <= 0.0 {
+                let earliest = (nodes.iter().zip(stages))
+                    .filter(|(_, k)| miss(k[st::SQUARED_ERROR]) <= 0.0)
+                    .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
+                if earliest.is_finite() {
+                    dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
                 }
             }
         }
@@ -1110,7 +1147,16 @@ impl Run<'_> {
     /// same instant are taken in [`PRECEDENCE`] order. `g0` holds the guards at the step's
     /// start and is left holding them at its end; `dips` are the nodes where a stage saw a
     /// guard at or below zero that both ends have above it ([`Run::stage_dips`]); `skip` are
-    /// guards that crossed at this step's start already without changing anything.
+    /// guards that crossed at this step's start already without changing anything, and
+    /// `taken` the guard whose crossing was taken at the step's start, if one was.
+    ///
+    /// The guard just taken sits at its root, within rounding of zero: where it grazes zero
+    /// (its slope there near nil) its dense output at the first fractions of the step is
+    /// rounding, and a root search over the whole step can return that root again instead of
+    /// the next. Where it does (a root within [`ROOT_TOLERANCE_S`] of the start), the next root
+    /// is sought as for a guard that starts at zero (16 samples, then halvings), past the one
+    /// taken. (A trace miss's start at a 1.1 N·m wheel brake had its
+    /// end put 3e-14 s after it, 0.105 s early, where the reference has it.)
     ///
     /// With `trace`, it is left holding the root finder's iterations (t, g) for the crossing
     /// returned.
@@ -1119,8 +1165,8 @@ impl Run<'_> {
         ctx: &Ctx,
         step: &Step<{ st::N }>,
         (g0, g1s): (&mut GuardValues, &GuardValues),
-        dips: Option<&SpeedDips>,
-        skip: &[Guard],
+        dips: Option<&StageDips>,
+        (skip, taken): (&[Guard], Option<Guard>),
         mut trace: Option<&mut Vec<(f64, f64)>>,
     ) -> Option<(f64, Guard)> {
         let m = &self.model;
@@ -1133,18 +1179,25 @@ impl Run<'_> {
         };
         // Locates `guard`'s root between two points of the step (fractions of it, with the
         // guard's values there) and keeps it where it comes before the earliest so far, with
-        // the root finder's iterations in `trace`.
+        // the root finder's iterations in `trace`. The guard taken at the step's start, found
+        // again within the root finder's tolerance of it, is sought again past it (see above).
         let mut locate = |first: &mut Option<(f64, Guard)>,
                           trace: &mut Option<&mut Vec<(f64, f64)>>,
                           guard: Guard,
                           bracket: ((f64, f64), (f64, f64))| {
-            iterations.clear();
-            let s = root_in(
-                |s| guard_at(guard, s),
-                bracket,
-                step.h,
-                trace.is_some().then_some(&mut iterations),
-            );
+            let mut root = |bracket| {
+                iterations.clear();
+                let at = trace.is_some().then_some(&mut iterations);
+                root_in(|s| guard_at(guard, s), bracket, step.h, at)
+            };
+            let mut s = root(bracket);
+            if taken == Some(guard)
+                && s * step.h <= ROOT_TOLERANCE_S
+                && let Some(Crossing::Within(a, b)) =
+                    crossing(0.0, bracket.1, |s| guard_at(guard, s))
+            {
+                s = root((a, b));
+            }
             let t_root = step.t0 + s * step.h;
             if earlier(*first, t_root) {
                 *first = Some((t_root, guard));
@@ -1158,7 +1211,7 @@ impl Run<'_> {
             if skip.contains(&guard) {
                 continue;
             }
-            let ((s0, g0), (s1, g1)) = match crossing(g0[k], g1s[k], |s| guard_at(guard, s)) {
+            let bracket = match crossing(g0[k], (1.0, g1s[k]), |s| guard_at(guard, s)) {
                 None => continue,
                 Some(Crossing::Within(a, b)) => (a, b),
                 Some(Crossing::AtStart) => {
@@ -1168,24 +1221,21 @@ impl Run<'_> {
                     continue;
                 }
             };
-            locate(&mut first, &mut trace, guard, ((s0, g0), (s1, g1)));
+            locate(&mut first, &mut trace, guard, bracket);
         }
         // A dip a stage saw, where the dense output confirms it at the stage's node: the
         // guard crossed between the step's start and that node.
-        for (&s_dip, k) in dips.into_iter().flatten().zip(SPEED_GUARDS) {
+        for (&s_dip, k) in dips.into_iter().flatten().zip(STAGE_GUARDS) {
             let guard = PRECEDENCE[k];
             if !s_dip.is_finite() || skip.contains(&guard) {
                 continue;
             }
             let at_dip = guard_at(guard, s_dip);
-            if at_dip <= 0.0 {
-                locate(
-                    &mut first,
-                    &mut trace,
-                    guard,
-                    ((0.0, g0[k]), (s_dip, at_dip)),
-                );
+            if at_dip > 0.0 {
+                continue;
             }
+            let bracket = ((0.0, g0[k]), (s_dip, at_dip));
+            locate(&mut first, &mut trace, guard, bracket);
         }
         // A guard above zero at both ends may still dip below it inside the step (the rider's
         // command off its limit and back within one step). Where another guard cuts the step
@@ -1208,7 +1258,8 @@ impl Run<'_> {
                 if guard == found || skip.contains(&guard) || !(start > 0.0 && cut <= 0.0) {
                     continue;
                 }
-                locate(&mut first, &mut trace, guard, ((0.0, start), (s_cut, cut)));
+                let bracket = ((0.0, start), (s_cut, cut));
+                locate(&mut first, &mut trace, guard, bracket);
             }
         }
         *g0 = *g1s;
@@ -1425,15 +1476,15 @@ mod tests {
     #[test]
     fn a_guard_from_above_crosses_over_the_whole_step() {
         let never = |_: f64| panic!("no sample needed");
-        let c = crossing(2.0, -1.0, never).map(bracket);
+        let c = crossing(2.0, (1.0, -1.0), never).map(bracket);
         assert_eq!(c, Some(Some(((0.0, 2.0), (1.0, -1.0)))));
         assert_eq!(
-            crossing(2.0, 0.0, never).map(bracket),
+            crossing(2.0, (1.0, 0.0), never).map(bracket),
             Some(Some(((0.0, 2.0), (1.0, 0.0))))
         );
-        assert!(crossing(-1.0, 0.5, never).is_none());
-        assert!(crossing(1.0, f64::NAN, never).is_none());
-        assert!(crossing(f64::NAN, -1.0, never).is_none());
+        assert!(crossing(-1.0, (1.0, 0.5), never).is_none());
+        assert!(crossing(1.0, (1.0, f64::NAN), never).is_none());
+        assert!(crossing(f64::NAN, (1.0, -1.0), never).is_none());
     }
 
     /// From zero, the guard g(s) = s·(1/2 − s) rises, peaks at s = 1/4 and is back at zero at
@@ -1442,7 +1493,7 @@ mod tests {
     #[test]
     fn an_excursion_from_zero_is_bracketed_by_the_samples() {
         let g = |s: f64| s * (0.5 - s);
-        let c = crossing(0.0, g(1.0), g).map(bracket);
+        let c = crossing(0.0, (1.0, g(1.0)), g).map(bracket);
         assert_eq!(c, Some(Some(((7.0 / 16.0, 7.0 / 256.0), (0.5, 0.0)))));
     }
 
@@ -1451,7 +1502,7 @@ mod tests {
     #[test]
     fn a_short_excursion_is_found_by_halving() {
         let g = |s: f64| s * (0.01 - s);
-        let c = crossing(0.0, g(1.0), g).map(bracket);
+        let c = crossing(0.0, (1.0, g(1.0)), g).map(bracket);
         let (s_a, s_b) = (1.0 / 128.0, 1.0 / 64.0);
         assert_eq!(c, Some(Some(((s_a, g(s_a)), (s_b, g(s_b))))));
     }
@@ -1462,7 +1513,7 @@ mod tests {
     fn the_halving_reaches_an_excursion_of_two_to_the_minus_43() {
         let w = 2f64.powi(-43);
         let g = |s: f64| s * (w - s);
-        let c = crossing(0.0, g(1.0), g).map(bracket);
+        let c = crossing(0.0, (1.0, g(1.0)), g).map(bracket);
         assert_eq!(c, Some(Some(((0.5 * w, g(0.5 * w)), (w, g(w))))));
     }
 
@@ -1470,8 +1521,8 @@ mod tests {
     /// that stays at zero does not cross.
     #[test]
     fn a_guard_falling_from_zero_crossed_at_the_start() {
-        assert_eq!(crossing(0.0, -1.0, |s| -s).map(bracket), Some(None));
-        assert!(crossing(0.0, 0.0, |_| 0.0).is_none());
+        assert_eq!(crossing(0.0, (1.0, -1.0), |s| -s).map(bracket), Some(None));
+        assert!(crossing(0.0, (1.0, 0.0), |_| 0.0).is_none());
     }
 
     /// A speed below −1e-6 rad/s at a step's end, without a located stop, breaks the run's

@@ -3873,6 +3873,71 @@ fn a_slip_that_touches_zero_inside_a_step_locks_up() {
     assert!(located, "the lock-up at {ride} s is a located root");
 }
 
+/// The kinds and times of a run's trace-miss events within [lo, hi] s.
+fn misses_within(r: &RunSummary, lo: f64, hi: f64) -> Vec<(EventKind, f64)> {
+    r.events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::TraceMissStart | EventKind::TraceMissEnd))
+        .filter(|e| (lo..=hi).contains(&e.t))
+        .map(|e| (e.kind, e.t))
+        .collect()
+}
+
+/// The ride's trace-miss events in [lo, hi] s and its tight reference's (Verner 9(8) at 1e-12)
+/// are the same kinds at the same times, to 1e-6 s; the ride's are returned.
+fn misses_as_the_reference(scene: &str, sets: &[&str], (lo, hi): (f64, f64)) -> Vec<f64> {
+    let runs = [
+        vec![],
+        vec!["sim.method=vern9", "sim.relative_tolerance=1e-12"],
+    ]
+    .map(|extra| {
+        let all: Vec<&str> = sets.iter().copied().chain(extra).collect();
+        misses_within(&run(&with_sets(scene, &all)), lo, hi)
+    });
+    let [ride, reference] = &runs;
+    let kinds = |m: &[(EventKind, f64)]| m.iter().map(|e| e.0).collect::<Vec<_>>();
+    assert_eq!(kinds(ride), kinds(reference), "{ride:?} vs {reference:?}");
+    for (a, b) in ride.iter().zip(reference) {
+        assert!((a.1 - b.1).abs() < 1e-6, "{ride:?} vs {reference:?}");
+    }
+    ride.iter().map(|e| e.1).collect()
+}
+
+/// The trace miss reads |e| alone, and each stage's derivative carries e², so it too is read
+/// at a step's stages. WMTC part 2 in B with a 0.183 km/h tolerance comes back within it at
+/// 432.241 s and leaves it again at 432.402 s, as its reference does; read only at the steps'
+/// ends the error never showed inside the tolerance within that step, and the pair was lost
+/// (random overrides against their references, 2026-12-25).
+#[test]
+fn a_trace_miss_that_ends_and_starts_inside_a_step_is_seen() {
+    let sets = [
+        "load.trace_tolerance_km_h=0.1827198455829586",
+        "sim.duration_s=433",
+    ];
+    let t = misses_as_the_reference("wmtc_part2_config_b.toml", &sets, (432.0, 433.0));
+    assert_eq!(t.len(), 2, "{t:?}");
+    assert!(
+        (t[0] - 432.241).abs() < 1e-3 && (t[1] - 432.402).abs() < 1e-3,
+        "{t:?}"
+    );
+}
+
+/// A guard just taken sits at its root, and where it grazes zero a root search over the next
+/// step can return that root again. WMTC part 1 in B with a 1.09 N·m wheel brake leaves the
+/// trace at 225.127 s with the error grazing its tolerance, and comes back at 225.232 s, as its
+/// reference does; the end had been put 3e-14 s after the start (0.105 s early), and with the
+/// miss read at the stages a third event 3e-14 s later again (`Run::first_crossing`).
+#[test]
+fn a_trace_miss_that_starts_grazing_ends_where_its_reference_does() {
+    let sets = [
+        "load.brake_max_torque_nm=1.0872452067197118",
+        "sim.duration_s=226",
+    ];
+    let t = misses_as_the_reference("wmtc_part1_config_b.toml", &sets, (225.0, 226.0));
+    assert_eq!(t.len(), 2, "{t:?}");
+    assert!((t[1] - 225.232).abs() < 1e-3, "{t:?}");
+}
+
 /// The guards that a step's stages are read for (`Guard::reads_speeds_only`) read nothing but
 /// the two speeds, change by at most `Model::speed_guard_slope` times |Δω1| + |Δω2|, and are
 /// concave in them, so that the least of a box's corners bounds them over the box (what
