@@ -14,7 +14,7 @@ use super::drivetrain::DrivetrainGuard;
 use super::model::{Ctx, Dynamics, Model};
 use super::motor::MotorGuard;
 use super::rider::{RiderGuard, RiderOut};
-use super::state::State;
+use super::state::{self as st, State};
 use super::{EventKind, StopReason};
 
 /// A guard, by the subsystem that owns it.
@@ -87,14 +87,25 @@ pub(super) const MISS: usize = {
     k
 };
 
-/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`].
-pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 1] = {
-    let mut out = [MISS; SPEED_GUARDS.len() + 1];
+/// The place in [`PRECEDENCE`] of the upshift, which reads the one-way clutch's torque λ from
+/// the dynamics: each stage's derivative gives it back (`Run::stage_dips`).
+pub(super) const UPSHIFT: usize = {
+    let mut k = 0;
+    while !matches!(PRECEDENCE[k], Guard::Drivetrain(DrivetrainGuard::Upshift)) {
+        k += 1;
+    }
+    k
+};
+
+/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`] and [`UPSHIFT`].
+pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2] = {
+    let mut out = [MISS; SPEED_GUARDS.len() + 2];
     let mut k = 0;
     while k < SPEED_GUARDS.len() {
         out[k] = SPEED_GUARDS[k];
         k += 1;
     }
+    out[k + 1] = UPSHIFT;
     out
 };
 
@@ -237,6 +248,19 @@ impl Model<'_> {
     pub fn speed_guard_slope(&self) -> f64 {
         let g = &self.sys.gearbox;
         1.0_f64.max(1.0 / g.first_ratio).max(1.0 / g.second_ratio)
+    }
+
+    /// The upshift guard's value, the one-way clutch's torque λ = I2·α2 − τ_c + T_out/n2 in
+    /// first gear ([`crate::physics::Gearbox::first_gear`]), from the right-hand side `f` at the
+    /// state alone: α2 itself, τ_c as the slip heat's rate over the slip (θ̇ = ω gives the
+    /// speeds), T_out/n2 as the load's and the brake's work rates over ω2. So a step's inside
+    /// stages, whose derivatives are kept, are read for it at no evaluation. Not finite where
+    /// the slip or ω2 is nil.
+    pub fn upshift_from_rates(&self, f: &State) -> f64 {
+        let (w1, w2) = (f[st::THETA1], f[st::THETA2]);
+        let tau_c = f[st::CLUTCH_HEAT] / (w1 - w2);
+        let load = (f[st::LOAD_WORK] + f[st::BRAKE_WORK]) / w2;
+        self.sys.gearbox.driven_inertia * f[st::OMEGA2] - tau_c + load
     }
 
     /// The rider's guards' values at one state (the others left at +∞), the rider evaluated

@@ -2,7 +2,9 @@
 //! the model ([`super::model`]) and its subsystems say what happens at each state.
 
 use super::frames::FrameSampler;
-use super::guards::{Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS};
+use super::guards::{
+    Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS, UPSHIFT,
+};
 use super::integrator::{self, Step, Stepper, locate_root_traced};
 use super::model::{Ctx, Mode, Model, sign};
 use super::rider::{RiderGuard, RiderOut};
@@ -1052,10 +1054,10 @@ impl Run<'_> {
         }
     }
 
-    /// Where a guard that reads only the shaft speeds ([`Guard::reads_speeds_only`]), above
-    /// zero at both ends of the step just taken (`g0`, `g1`), is at or below zero at one of
-    /// its inside stages: the earliest such stage's node, by guard in [`PRECEDENCE`] order
-    /// (+∞ for the others). A guard can dip through zero and back within one step, which its
+    /// Where a guard that reads only the shaft speeds ([`Guard::reads_speeds_only`]), the
+    /// trace miss or the upshift ([`STAGE_GUARDS`]), above zero at both ends of the step just
+    /// taken (`g0`, `g1`), is at or below zero at one of its inside stages: the earliest such
+    /// stage's node, by guard in [`STAGE_GUARDS`] order (+∞ for the others). A guard can dip through zero and back within one step, which its
     /// ends do not show: a slip that touches zero between two slipping ends (a rider with 23
     /// times the default gain locked up 10 s late, WMTC part 1 in A, random overrides), the
     /// motor's speed below a table point and back. The stages' derivatives carry the speeds
@@ -1138,6 +1140,17 @@ impl Run<'_> {
                 if earliest.is_finite() {
                     dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
                 }
+            }
+        }
+        // The upshift reads the one-way clutch's torque from the dynamics, and each stage's
+        // derivative gives it back (`Model::upshift_from_rates`).
+        let (n, k) = (SPEED_GUARDS.len() + 1, UPSHIFT);
+        if g0[k] > 0.0 && g0[k].is_finite() && g1[k] > 0.0 {
+            let earliest = (nodes.iter().zip(stages))
+                .filter(|(_, k)| self.model.upshift_from_rates(k) <= 0.0)
+                .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
+            if earliest.is_finite() {
+                dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
             }
         }
         dips

@@ -3938,6 +3938,90 @@ fn a_trace_miss_that_starts_grazing_ends_where_its_reference_does() {
     assert!((t[1] - 225.232).abs() < 1e-3, "{t:?}");
 }
 
+/// The upshift guard read from a state's rates (`Model::upshift_from_rates`, what a step's
+/// stages are read for) is the guard itself: the one-way clutch's torque λ of the dynamics, in
+/// first gear, at random speeds and times, on and off the drum, throttle and brake, in both
+/// configurations of the WMTC rider's scooter (rider, brake, thermal nodes and all).
+#[test]
+fn the_upshift_read_from_a_states_rates_is_its_guard() {
+    use crate::sim::guards::{PRECEDENCE, UPSHIFT};
+    use crate::sim::model::{Ctx, Mode, Model};
+    use crate::sim::state as st;
+    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut checked = 0;
+    for config in ["A", "B"] {
+        let s = with_sets(
+            "wmtc_part1_config_a.toml",
+            &[&format!("gearbox.configuration=\"{config}\"")],
+        );
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        for (on_drum, braking) in [(false, false), (true, false), (true, true)] {
+            let mut ctx = Ctx {
+                mode: Mode::First,
+                on_drum,
+                ..m.initial_ctx()
+            };
+            ctx.rider.braking = braking;
+            for _ in 0..200 {
+                let mut y = m.initial_state();
+                y[st::OMEGA1] = uniform(20.0, 1200.0);
+                y[st::OMEGA2] = uniform(5.0, 800.0);
+                y[st::ERROR_INTEGRAL] = uniform(-20.0, 20.0);
+                let t = uniform(0.0, 20.0);
+                let f = m.rhs(&ctx, t, &y);
+                let guard = m.guard(&ctx, PRECEDENCE[UPSHIFT], t, &y);
+                let from_rates = m.upshift_from_rates(&f);
+                // Against the torques' own size: λ is a difference of them.
+                let scale = (f[st::INPUT_WORK] / y[st::OMEGA1]).abs() + guard.abs() + 1.0;
+                assert!(
+                    (from_rates - guard).abs() <= 1e-12 * scale,
+                    "{config}, on drum {on_drum}, braking {braking}: {from_rates} vs {guard}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 1200);
+}
+
+/// A dip of the upshift guard inside one step, read at its stages: WMTC part 1 in A with a
+/// rider of 21 times the default integral gain (2.06 per m), air 8.5 times as dense and a
+/// 100 km/h trace tolerance starts an upshift at 238.07 s and downshifts 0.33 s later, as its
+/// reference does; read only at the steps' ends, λ never showed below zero and the pair was
+/// lost (random overrides against their references, 2026-12-25).
+#[test]
+fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
+    let shifts = |extra: &[&str]| {
+        let mut sets = vec![
+            "load.driver_ki_per_m=2.055946000677318",
+            "load.air_density_kg_m3=9.901916349948273",
+            "load.trace_tolerance_km_h=100",
+            "sim.duration_s=239",
+        ];
+        sets.extend_from_slice(extra);
+        let r = run(&with_sets("wmtc_part1_config_a.toml", &sets));
+        let up = times_within(&r, EventKind::UpshiftStart, 237.0, 239.0);
+        let down = times_within(&r, EventKind::Downshift, 237.0, 239.0);
+        (up, down)
+    };
+    let (up, down) = shifts(&[]);
+    let (up_ref, down_ref) = shifts(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    assert_eq!(
+        (up.len(), down.len()),
+        (1, 1),
+        "upshifts {up:?}, downshifts {down:?}"
+    );
+    assert_eq!((up_ref.len(), down_ref.len()), (1, 1));
+    assert!((up[0] - up_ref[0]).abs() < 1e-6 && (down[0] - down_ref[0]).abs() < 1e-6);
+    assert!((up[0] - 238.07).abs() < 0.01 && (down[0] - up[0] - 0.33).abs() < 0.01);
+}
+
 /// The guards that a step's stages are read for (`Guard::reads_speeds_only`) read nothing but
 /// the two speeds, change by at most `Model::speed_guard_slope` times |Δω1| + |Δω2|, and are
 /// concave in them, so that the least of a box's corners bounds them over the box (what
