@@ -3938,6 +3938,17 @@ fn a_trace_miss_that_starts_grazing_ends_where_its_reference_does() {
     assert!((t[1] - 225.232).abs() < 1e-3, "{t:?}");
 }
 
+/// Uniform draws in [lo, hi) from a xorshift64 generator seeded with `seed` (nonzero): the
+/// random states of the property tests below, the same on every run.
+fn uniform_draws(mut seed: u64) -> impl FnMut(f64, f64) -> f64 {
+    move |lo, hi| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// The upshift guard read from a state's rates (`Model::upshift_from_rates`, what a step's
 /// stages are read for) is the guard itself: the one-way clutch's torque λ of the dynamics, in
 /// first gear, at random speeds and times, on and off the drum, throttle and brake, in both
@@ -3947,13 +3958,7 @@ fn the_upshift_read_from_a_states_rates_is_its_guard() {
     use crate::sim::guards::{PRECEDENCE, UPSHIFT};
     use crate::sim::model::{Ctx, Mode, Model};
     use crate::sim::state as st;
-    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_draws(0x9e37_79b9_7f4a_7c15_u64);
     let mut checked = 0;
     for config in ["A", "B"] {
         let s = with_sets(
@@ -4031,13 +4036,7 @@ fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
 fn the_speed_guards_read_the_speeds_alone_within_their_slope_and_concave() {
     use crate::sim::guards::{PRECEDENCE, SPEED_GUARDS};
     use crate::sim::model::{Ctx, Mode, Model};
-    let mut rng = 0x2545_f491_4f6c_dd1d_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_draws(0x2545_f491_4f6c_dd1d_u64);
     for config in ["A", "B"] {
         let s = with_sets(
             "scooter_config_a.toml",
