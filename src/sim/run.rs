@@ -260,6 +260,40 @@ fn check_invariants(y0: &State, step: &Step<{ st::N }>, backward: bool) -> Resul
     Ok(())
 }
 
+/// The box that a step's inside stages' speeds (ω1, ω2) span, rad/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SpeedBox {
+    lo: (f64, f64),
+    hi: (f64, f64),
+}
+
+impl SpeedBox {
+    /// The box of the stages' derivatives' θ̇ = ω.
+    fn of<const N: usize>(stages: &[[f64; N]]) -> Self {
+        let mut b = SpeedBox {
+            lo: (f64::INFINITY, f64::INFINITY),
+            hi: (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        };
+        for k in stages {
+            let (w1, w2) = (k[st::THETA1], k[st::THETA2]);
+            b.lo = (b.lo.0.min(w1), b.lo.1.min(w2));
+            b.hi = (b.hi.0.max(w1), b.hi.1.max(w2));
+        }
+        b
+    }
+
+    /// How far the box strays from the speeds `w`: the largest |Δω1| plus the largest |Δω2|.
+    fn stray(&self, (w1, w2): (f64, f64)) -> f64 {
+        let most = |lo: f64, hi: f64, w: f64| (lo - w).abs().max((hi - w).abs());
+        most(self.lo.0, self.hi.0, w1) + most(self.lo.1, self.hi.1, w2)
+    }
+
+    fn corners(&self) -> [(f64, f64); 4] {
+        let (lo, hi) = (self.lo, self.hi);
+        [(lo.0, lo.1), (lo.0, hi.1), (hi.0, lo.1), (hi.0, hi.1)]
+    }
+}
+
 /// The earliest inside stage's node at which each of [`STAGE_GUARDS`] was seen at or below
 /// zero (+∞ where none was): [`Run::stage_dips`].
 type StageDips = [f64; STAGE_GUARDS.len()];
@@ -812,7 +846,7 @@ impl Run<'_> {
         // guard locates it.
         let (q0, q1) = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
         let crosses = g1s.iter().any(|g| *g <= 0.0);
-        let dips = self.stage_dips(&ctx, &lp.stepper, (&lp.g0, &g1s), (step.h, &step.y1));
+        let dips = self.stage_dips(&ctx, &lp.stepper, (&lp.g0, &g1s), &step.y1);
         if !crosses && hides_a_reversal(q0, q1, step.h) {
             lp.stepper.control().refuse_last(0.5 * step.h);
             return Ok(None);
@@ -1069,34 +1103,24 @@ impl Run<'_> {
         ctx: &Ctx,
         stepper: &integrator::Stepper<{ st::N }>,
         (g0, g1): (&GuardValues, &GuardValues),
-        (h, y1): (f64, &State),
+        y1: &State,
     ) -> Option<StageDips> {
         // The box of the stages' speeds. Each guard is concave in the speeds, so its least
         // value over the box, at a corner, bounds its values at the stages from below.
         let (nodes, stages) = stepper.inside_stages();
-        let (mut lo1, mut hi1) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut lo2, mut hi2) = (f64::INFINITY, f64::NEG_INFINITY);
-        for k in stages {
-            let (w1, w2) = (k[st::THETA1], k[st::THETA2]);
-            lo1 = if w1 < lo1 { w1 } else { lo1 };
-            hi1 = if w1 > hi1 { w1 } else { hi1 };
-            lo2 = if w2 < lo2 { w2 } else { lo2 };
-            hi2 = if w2 > hi2 { w2 } else { hi2 };
-        }
-        // How far the box strays from each end's speeds, |Δω1| + |Δω2| at the most: a guard
-        // further above zero at either end than its slope times that cannot reach zero in it.
+        let speeds = SpeedBox::of(stages);
+        // A guard further above zero at either end than its slope times the box's stray from
+        // that end's speeds cannot reach zero in it.
         let slope = self.model.speed_guard_slope();
-        let reach = |y: &State| {
-            let (w1, w2) = (y[st::OMEGA1], y[st::OMEGA2]);
-            slope
-                * ((lo1 - w1).abs().max((hi1 - w1).abs()) + (lo2 - w2).abs().max((hi2 - w2).abs()))
-        };
+        let reach = |y: &State| slope * speeds.stray((y[st::OMEGA1], y[st::OMEGA2]));
         let reach = (reach(&self.y), reach(y1));
+        // The speed guards read the speeds alone (not the time, nor the other components: a
+        // unit test holds them to it), so the step's start stands in for the rest.
         let mut y = self.y;
-        let mut guard_at = |j: usize, c: f64, (w1, w2): (f64, f64)| {
+        let mut guard_at = |j: usize, (w1, w2): (f64, f64)| {
             y[st::OMEGA1] = w1;
             y[st::OMEGA2] = w2;
-            self.model.guard(ctx, PRECEDENCE[j], self.t + c * h, &y)
+            self.model.guard(ctx, PRECEDENCE[j], self.t, &y)
         };
         let mut dips: Option<StageDips> = None;
         for (n, j) in SPEED_GUARDS.into_iter().enumerate() {
@@ -1104,24 +1128,21 @@ impl Run<'_> {
                 continue;
             }
             // Four corners are cheaper than ten or thirteen stages, not than four.
-            let corners = [(lo1, lo2), (lo1, hi2), (hi1, lo2), (hi1, hi2)];
-            if stages.len() > corners.len()
-                && corners.into_iter().all(|w| guard_at(j, 0.5, w) > 0.0)
-            {
+            let corners = speeds.corners();
+            if stages.len() > corners.len() && corners.into_iter().all(|w| guard_at(j, w) > 0.0) {
                 continue;
             }
             for (&c, k) in nodes.iter().zip(stages) {
                 let earliest = dips.map_or(f64::INFINITY, |d| d[n]);
-                if c < earliest && guard_at(j, c, (k[st::THETA1], k[st::THETA2])) <= 0.0 {
+                if c < earliest && guard_at(j, (k[st::THETA1], k[st::THETA2])) <= 0.0 {
                     dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = c;
                 }
             }
         }
         // The trace miss reads |e| alone, and each stage's derivative carries e² (the squared
-        // error's rate). It is monotone in |e|, so its least value over the stages is at the
-        // least or the largest of them.
+        // error's rate). It is armed (finite) only on a drive cycle.
         let (n, k) = (SPEED_GUARDS.len(), MISS);
-        if self.model.cycle().is_some() && g0[k] > 0.0 && g0[k].is_finite() && g1[k] > 0.0 {
+        if g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0 {
             let miss = |e2: f64| {
                 let r = RiderOut {
                     error: e2.sqrt(),
@@ -1129,23 +1150,17 @@ impl Run<'_> {
                 };
                 RiderGuard::Miss.value_of(&self.model, ctx, &r)
             };
-            let squares = stages.iter().map(|k| k[st::SQUARED_ERROR]);
-            let (lo, hi) = squares.fold((f64::INFINITY, 0.0_f64), |(lo, hi), e2| {
-                (lo.min(e2), hi.max(e2))
-            });
-            if miss(lo) <= 0.0 || miss(hi) <= 0.0 {
-                let earliest = (nodes.iter().zip(stages))
-                    .filter(|(_, k)| miss(k[st::SQUARED_ERROR]) <= 0.0)
-                    .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
-                if earliest.is_finite() {
-                    dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
-                }
+            let earliest = (nodes.iter().zip(stages))
+                .filter(|(_, k)| miss(k[st::SQUARED_ERROR]) <= 0.0)
+                .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
+            if earliest.is_finite() {
+                dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
             }
         }
         // The upshift reads the one-way clutch's torque from the dynamics, and each stage's
         // derivative gives it back (`Model::upshift_from_rates`).
         let (n, k) = (SPEED_GUARDS.len() + 1, UPSHIFT);
-        if g0[k] > 0.0 && g0[k].is_finite() && g1[k] > 0.0 {
+        if g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0 {
             let earliest = (nodes.iter().zip(stages))
                 .filter(|(_, k)| self.model.upshift_from_rates(k) <= 0.0)
                 .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
@@ -1203,15 +1218,14 @@ impl Run<'_> {
                 let at = trace.is_some().then_some(&mut iterations);
                 root_in(|s| guard_at(guard, s), bracket, step.h, at)
             };
-            let mut s = root(bracket);
+            let mut t_root = step.t0 + root(bracket) * step.h;
             if taken == Some(guard)
-                && s * step.h <= ROOT_TOLERANCE_S
+                && t_root - step.t0 <= ROOT_TOLERANCE_S
                 && let Some(Crossing::Within(a, b)) =
                     crossing(0.0, bracket.1, |s| guard_at(guard, s))
             {
-                s = root((a, b));
+                t_root = step.t0 + root((a, b)) * step.h;
             }
-            let t_root = step.t0 + s * step.h;
             if earlier(*first, t_root) {
                 *first = Some((t_root, guard));
                 if let Some(t) = trace.as_deref_mut() {
@@ -1482,6 +1496,28 @@ mod tests {
         let mut y = *y0;
         y[i] = v;
         Step::constant(1.0, 0.5, y)
+    }
+
+    /// The box of three stages' speeds, its corners, and its stray from an end's speeds, by
+    /// hand: stages at ω = (12, 5), (10, 8), (15, 3) span ω1 in [10, 15] and ω2 in [3, 8]. From
+    /// (14, 7) the box strays |10 − 14| + |3 − 7| = 8 (its low sides the further); from (11, 4),
+    /// |15 − 11| + |8 − 4| = 8 (its high sides); from (10, 3), its own corner, 5 + 5 = 10.
+    #[test]
+    fn the_stages_speed_box_strays_by_its_furthest_sides() {
+        let stage = |w1: f64, w2: f64| {
+            let mut k = [0.0; st::N];
+            (k[st::THETA1], k[st::THETA2], k[st::OMEGA1]) = (w1, w2, -1e9);
+            k
+        };
+        let b = SpeedBox::of(&[stage(12.0, 5.0), stage(10.0, 8.0), stage(15.0, 3.0)]);
+        assert_eq!((b.lo, b.hi), ((10.0, 3.0), (15.0, 8.0)));
+        assert_eq!(
+            b.corners(),
+            [(10.0, 3.0), (10.0, 8.0), (15.0, 3.0), (15.0, 8.0)]
+        );
+        assert_eq!(b.stray((14.0, 7.0)), 8.0);
+        assert_eq!(b.stray((11.0, 4.0)), 8.0);
+        assert_eq!(b.stray((10.0, 3.0)), 10.0);
     }
 
     /// A guard above zero at the start and at or below it at the end crosses over the whole

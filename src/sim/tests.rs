@@ -4028,9 +4028,9 @@ fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
 }
 
 /// The guards that a step's stages are read for (`Guard::reads_speeds_only`) read nothing but
-/// the two speeds, change by at most `Model::speed_guard_slope` times |Δω1| + |Δω2|, and are
-/// concave in them, so that the least of a box's corners bounds them over the box (what
-/// `Run::stage_dips` takes for granted). Checked at random pairs of speeds, in every mode of
+/// the two speeds (not the time, nor the other components), change by at most
+/// `Model::speed_guard_slope` times |Δω1| + |Δω2|, and are concave in them, so that the least
+/// of a box's corners bounds them over the box (what `Run::stage_dips` takes for granted). Checked at random pairs of speeds, in every mode of
 /// both configurations, on the scooter (its motor map) with a second ratio of 0.4 (slope 2.5).
 #[test]
 fn the_speed_guards_read_the_speeds_alone_within_their_slope_and_concave() {
@@ -4098,6 +4098,8 @@ fn the_speed_guards_read_the_speeds_alone_within_their_slope_and_concave() {
                             + (ya[crate::sim::state::OMEGA2] - yb[crate::sim::state::OMEGA2]).abs();
                         let name = PRECEDENCE[k].name();
                         assert_eq!(g(&yo), a, "{name} in {mode:?} reads more than the speeds");
+                        let later = m.guard(&ctx, PRECEDENCE[k], uniform(1.0, 600.0), &ya);
+                        assert_eq!(later, a, "{name} in {mode:?} reads the time");
                         assert!(
                             (a - b).abs() <= slope * dw * (1.0 + 1e-12) + 1e-9,
                             "{name}: slope"
