@@ -99,12 +99,13 @@ pub(super) const UPSHIFT: usize = {
 
 /// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`] and [`UPSHIFT`].
 pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2] = {
-    let mut out = [MISS; SPEED_GUARDS.len() + 2];
+    let mut out = [0; SPEED_GUARDS.len() + 2];
     let mut k = 0;
     while k < SPEED_GUARDS.len() {
         out[k] = SPEED_GUARDS[k];
         k += 1;
     }
+    out[k] = MISS;
     out[k + 1] = UPSHIFT;
     out
 };

@@ -43,7 +43,7 @@ impl RiderCtx {
 }
 
 /// What the rider does at an instant (see `physics::cycle`).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct RiderOut {
     /// v_trace(t), m/s.
     pub trace_speed: f64,
@@ -111,14 +111,9 @@ impl RiderGuard {
     }
 
     pub fn value(self, m: &Model, ctx: &Ctx, t: f64, y: &State, memo: &mut Memo) -> f64 {
-        match memo.rider(m, ctx, t, y) {
-            Some(r) => self.value_of(m, ctx, &r),
-            None => f64::INFINITY,
-        }
-    }
-
-    /// The guard's value from the rider's command `r` at the state.
-    pub fn value_of(self, m: &Model, ctx: &Ctx, r: &RiderOut) -> f64 {
+        let Some(r) = memo.rider(m, ctx, t, y) else {
+            return f64::INFINITY;
+        };
         let u = r.unsaturated;
         match self {
             RiderGuard::Pedal if ctx.rider.braking => -u,
@@ -128,15 +123,15 @@ impl RiderGuard {
             RiderGuard::Unsaturate => f64::from(ctx.rider.saturated) * u - 1.0,
             RiderGuard::Feedforward if ctx.rider.ff_drive => r.ff_force,
             RiderGuard::Feedforward => -r.ff_force,
-            RiderGuard::Miss => {
-                let tol = m.cycle().map_or(f64::INFINITY, |c| c.trace_tolerance);
-                if ctx.rider.missing {
-                    r.error.abs() - tol
-                } else {
-                    tol - r.error.abs()
-                }
-            }
+            RiderGuard::Miss => Self::miss(m, ctx, r.error.abs()),
         }
+    }
+
+    /// The trace miss's value at a speed error of magnitude `e`, m/s: it reads nothing else,
+    /// so a step's stages, whose derivatives carry e², are read for it (`Run::stage_dips`).
+    pub fn miss(m: &Model, ctx: &Ctx, e: f64) -> f64 {
+        let tol = m.cycle().map_or(f64::INFINITY, |c| c.trace_tolerance);
+        if ctx.rider.missing { e - tol } else { tol - e }
     }
 
     pub fn fire(self, m: &Model, out: &mut Transition) {

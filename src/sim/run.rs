@@ -7,7 +7,7 @@ use super::guards::{
 };
 use super::integrator::{self, Step, Stepper, locate_root_traced};
 use super::model::{Ctx, Mode, Model, sign};
-use super::rider::{RiderGuard, RiderOut};
+use super::rider::RiderGuard;
 use super::shifts::ShiftTracker;
 use super::state::{self as st, State};
 use super::{
@@ -292,6 +292,18 @@ impl SpeedBox {
         let (lo, hi) = (self.lo, self.hi);
         [(lo.0, lo.1), (lo.0, hi.1), (hi.0, lo.1), (hi.0, hi.1)]
     }
+}
+
+/// The earliest node (stages are not in node order) whose stage `at` reads at or below zero.
+fn earliest_at_or_below_zero(
+    nodes: &[f64],
+    stages: &[State],
+    mut at: impl FnMut(&State) -> f64,
+) -> Option<f64> {
+    (nodes.iter().zip(stages))
+        .filter(|(_, k)| at(k) <= 0.0)
+        .map(|(&c, _)| c)
+        .reduce(f64::min)
 }
 
 /// The earliest inside stage's node at which each of [`STAGE_GUARDS`] was seen at or below
@@ -846,11 +858,11 @@ impl Run<'_> {
         // guard locates it.
         let (q0, q1) = (self.y[st::CLUTCH_HEAT], step.y1[st::CLUTCH_HEAT]);
         let crosses = g1s.iter().any(|g| *g <= 0.0);
-        let dips = self.stage_dips(&ctx, &lp.stepper, (&lp.g0, &g1s), &step.y1);
         if !crosses && hides_a_reversal(q0, q1, step.h) {
             lp.stepper.control().refuse_last(0.5 * step.h);
             return Ok(None);
         }
+        let dips = self.stage_dips(&ctx, &lp.stepper, (&lp.g0, &g1s), &step.y1);
         self.steps += 1;
         // Attempts, not only accepted steps (as Hairer's nmax): a broken error estimate that
         // rejects nearly every try is a runaway too.
@@ -1123,6 +1135,11 @@ impl Run<'_> {
             self.model.guard(ctx, PRECEDENCE[j], self.t, &y)
         };
         let mut dips: Option<StageDips> = None;
+        let mut mark = |n: usize, c: Option<f64>| {
+            if let Some(c) = c {
+                dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = c;
+            }
+        };
         for (n, j) in SPEED_GUARDS.into_iter().enumerate() {
             if !(g0[j] > 0.0 && g0[j] <= reach.0 && g1[j] > 0.0 && g1[j] <= reach.1) {
                 continue;
@@ -1132,41 +1149,28 @@ impl Run<'_> {
             if stages.len() > corners.len() && corners.into_iter().all(|w| guard_at(j, w) > 0.0) {
                 continue;
             }
-            for (&c, k) in nodes.iter().zip(stages) {
-                let earliest = dips.map_or(f64::INFINITY, |d| d[n]);
-                if c < earliest && guard_at(j, (k[st::THETA1], k[st::THETA2])) <= 0.0 {
-                    dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = c;
-                }
-            }
+            let at = |k: &State| guard_at(j, (k[st::THETA1], k[st::THETA2]));
+            mark(n, earliest_at_or_below_zero(nodes, stages, at));
         }
         // The trace miss reads |e| alone, and each stage's derivative carries e² (the squared
         // error's rate). It is armed (finite) only on a drive cycle.
-        let (n, k) = (SPEED_GUARDS.len(), MISS);
+        let k = MISS;
         if g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0 {
-            let miss = |e2: f64| {
-                let r = RiderOut {
-                    error: e2.sqrt(),
-                    ..RiderOut::default()
-                };
-                RiderGuard::Miss.value_of(&self.model, ctx, &r)
-            };
-            let earliest = (nodes.iter().zip(stages))
-                .filter(|(_, k)| miss(k[st::SQUARED_ERROR]) <= 0.0)
-                .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
-            if earliest.is_finite() {
-                dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
-            }
+            let at = |k: &State| RiderGuard::miss(&self.model, ctx, k[st::SQUARED_ERROR].sqrt());
+            mark(
+                SPEED_GUARDS.len(),
+                earliest_at_or_below_zero(nodes, stages, at),
+            );
         }
         // The upshift reads the one-way clutch's torque from the dynamics, and each stage's
         // derivative gives it back (`Model::upshift_from_rates`).
-        let (n, k) = (SPEED_GUARDS.len() + 1, UPSHIFT);
+        let k = UPSHIFT;
         if g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0 {
-            let earliest = (nodes.iter().zip(stages))
-                .filter(|(_, k)| self.model.upshift_from_rates(k) <= 0.0)
-                .fold(f64::INFINITY, |earliest, (&c, _)| earliest.min(c));
-            if earliest.is_finite() {
-                dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = earliest;
-            }
+            let at = |k: &State| self.model.upshift_from_rates(k);
+            mark(
+                SPEED_GUARDS.len() + 1,
+                earliest_at_or_below_zero(nodes, stages, at),
+            );
         }
         dips
     }
