@@ -5,7 +5,7 @@
 
 use super::EventKind;
 use super::guards::{Guard, Memo, Transition};
-use super::model::{Ctx, Model};
+use super::model::{Ctx, Mode, Model};
 use super::state::{self as st, State};
 use crate::units::m_s_to_km_h;
 
@@ -178,10 +178,20 @@ impl Model<'_> {
         // between while shifting. It is (ω1 + n1·w0)/(ω_out + w0) clamped to [n2, n1], with
         // w0 = RATIO_REGULARISATION_RAD_S: exactly n1 at rest and in first gear, within 0.3 %
         // of ω1/ω_out above 1 km/h, and continuous where ω1/ω_out is not defined (a shift
-        // that starts from rest, downhill), so the command does not jump there.
+        // that starts from rest, downhill), so the command does not jump there. While
+        // shifting it is not clamped at n1: it reaches n1 exactly where the one-way clutch's
+        // overrun returns to 0, the downshift guard cuts the step there, and a clamp would put
+        // a kink in the right-hand side at the guard's root, which the stages past it would
+        // read into the dense output before it (WMTC part 1 in B with no spring rate had a
+        // downshift 0.1 ms early, with ω1 off by 8e-3 rpm inside its 0.64 s step).
         let w0 = RATIO_REGULARISATION_RAD_S;
+        let top = match ctx.mode {
+            Mode::Shift(_) => f64::INFINITY,
+            _ => g.first_ratio,
+        };
         let ratio = ((y[st::OMEGA1] + g.first_ratio * w0) / (w_out.max(0.0) + w0))
-            .clamp(g.second_ratio, g.first_ratio);
+            .max(g.second_ratio)
+            .min(top);
         let inertia = g.input_inertia * ratio * ratio + g.driven_inertia * g.second_ratio.powi(2);
         let slope = c
             .trace

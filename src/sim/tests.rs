@@ -4027,6 +4027,41 @@ fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
     assert!((up[0] - 238.07).abs() < 0.01 && (down[0] - up[0] - 0.33).abs() < 0.01);
 }
 
+/// While shifting, the rider's reading of the current ratio is not clamped at n1: it reaches n1
+/// where the one-way clutch's overrun returns to zero, the downshift's root, and a clamp there
+/// put a kink into the stages past the root, which read it into the dense output before it.
+/// WMTC part 1 in B with no spring rate and a 2.3° descent downshifts at 287.7513 s, inside a
+/// 0.64 s step; with the clamp the input speed was 8e-3 rpm off inside the step and the
+/// downshift 0.1 ms early.
+#[test]
+fn a_downshift_at_the_end_of_a_long_shift_step_comes_where_its_reference_has_it() {
+    let downshifts = |extra: &[&str]| {
+        let mut sets = vec![
+            "wear.specific_wear_mm3_per_j=0.732876405293969",
+            "clutch.spring_rate_n_per_mm=0",
+            "load.grade_deg=-2.2842592971935787",
+            "sim.duration_s=288",
+        ];
+        sets.extend_from_slice(extra);
+        let r = run(&with_sets("wmtc_part1_config_b.toml", &sets));
+        times_within(&r, EventKind::Downshift, 287.5, 288.0)
+    };
+    let (down, down_ref) = (
+        downshifts(&[]),
+        downshifts(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]),
+    );
+    assert_eq!(
+        (down.len(), down_ref.len()),
+        (1, 1),
+        "{down:?} {down_ref:?}"
+    );
+    assert!(
+        (down[0] - down_ref[0]).abs() < 1e-6,
+        "{down:?} vs {down_ref:?}"
+    );
+    assert!((down[0] - 287.7513).abs() < 1e-4, "{down:?}");
+}
+
 /// The guards that a step's stages are read for (`Guard::reads_speeds_only`) read nothing but
 /// the two speeds (not the time, nor the other components), change by at most
 /// `Model::speed_guard_slope` times |Δω1| + |Δω2|, and are concave in them, so that the least
