@@ -232,6 +232,34 @@ const D: [[(usize, f64); 12]; 4] = [
     ],
 ];
 
+/// The most h·|λ| the next step may take, λ the Jacobian's dominant eigenvalue as
+/// [`stiffness`] estimates it. The pair is stable to h·|λ| ≈ 6.1 on the negative real axis
+/// (the bound of Hairer's DOP853 stiffness test); a controller left to itself rides that edge,
+/// where a fifth of the attempts are rejected and the dense output inside a step is 100 times
+/// further off than its ends. A rider of 24 times the default gain (7.2 per km/h) closes its
+/// speed loop at about 160 /s: at the edge, an upshift whose guard crept to zero came 2.2 ms
+/// after its 1e-12 reference; at 4, 2.7 µs, for 7 % more attempts (at 5, one of 358 random
+/// rides was still 0.3 ms off; at 3 the default ride's events moved past 1e-6 s of their
+/// reference).
+pub const STIFF_STEP: f64 = 4.0;
+
+/// |λ| of the Jacobian's dominant eigenvalue, 1/s, estimated from two states at the step's end
+/// and their derivatives, over the components the error estimate controls:
+/// ‖f(y1) − f(y12)‖ / ‖y1 − y12‖ (Hairer & Wanner, *Solving Ordinary Differential Equations
+/// II*, §IV.2, and their DOP853's test). Zero where the two states are the same.
+pub fn stiffness<const N: usize>(
+    components: &[usize],
+    (f1, f12): (&[f64; N], &[f64; N]),
+    (y1, y12): (&[f64; N], &[f64; N]),
+) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for &i in components {
+        num += (f1[i] - f12[i]) * (f1[i] - f12[i]);
+        den += (y1[i] - y12[i]) * (y1[i] - y12[i]);
+    }
+    if den > 0.0 { (num / den).sqrt() } else { 0.0 }
+}
+
 /// The stepper's memory between steps ([`Control`], as the 5(4) pair's), and the stages of
 /// the last accepted step, kept for its dense output.
 #[derive(Debug, Clone)]
@@ -377,24 +405,24 @@ impl<const N: usize> Dop853<N> {
                     ],
                 ),
             );
-            k[12] = f(
-                t + C[12] * h,
-                &axpy(
-                    y,
-                    h,
-                    [
-                        (A[12][0].1, &k[1]),
-                        (A[12][1].1, &k[4]),
-                        (A[12][2].1, &k[5]),
-                        (A[12][3].1, &k[6]),
-                        (A[12][4].1, &k[7]),
-                        (A[12][5].1, &k[8]),
-                        (A[12][6].1, &k[9]),
-                        (A[12][7].1, &k[10]),
-                        (A[12][8].1, &k[11]),
-                    ],
-                ),
+            // Stage 12 sits at the step's end (c = 1), like y1: the two give the stiffness
+            // estimate below.
+            let y12 = axpy(
+                y,
+                h,
+                [
+                    (A[12][0].1, &k[1]),
+                    (A[12][1].1, &k[4]),
+                    (A[12][2].1, &k[5]),
+                    (A[12][3].1, &k[6]),
+                    (A[12][4].1, &k[7]),
+                    (A[12][5].1, &k[8]),
+                    (A[12][6].1, &k[9]),
+                    (A[12][7].1, &k[10]),
+                    (A[12][8].1, &k[11]),
+                ],
             );
+            k[12] = f(t + C[12] * h, &y12);
             let b8 = axpy(
                 &[0.0; N],
                 1.0,
@@ -471,9 +499,10 @@ impl<const N: usize> Dop853<N> {
                     h * scale
                 };
                 self.reject = false;
-                self.c.h = next.min(self.c.tol.max_step);
                 let f1 = f(t + h, &y1);
                 self.c.evaluations += 1;
+                let lambda = stiffness(self.c.components.controlled(), (&f1, &k[12]), (&y1, &y12));
+                self.c.h = next.min(self.c.tol.max_step).min(STIFF_STEP / lambda);
                 self.k[13] = f1;
                 self.last = Some((t, h, *y));
                 return Ok(Step::without_dense(t, h, y1, f1));
@@ -672,6 +701,50 @@ mod tests {
         assert!(w1 < 1e-9, "{w1:e}");
         let order = (w1 / w2).log2();
         assert!(order > 6.5, "dense order {order}: {w1:e} → {w2:e}");
+    }
+
+    /// The Prothero–Robinson problem y' = −λ(y − sin t) + cos t, y(0) = 0, whose solution is
+    /// sin t: with λ = 1000 its steps are bound by stability, not by accuracy (sin t alone
+    /// would take steps of about 0.3 at 1e-6). The stiffness estimate is λ itself (the problem
+    /// is linear in y), so no step but the first is longer than STIFF_STEP/λ, the steps sit
+    /// at that bound, and the solution, at the steps' ends and inside them, meets the
+    /// tolerance.
+    #[test]
+    fn a_stiff_problem_steps_at_the_stiffness_bound_and_stays_accurate() {
+        const LAMBDA: f64 = 1000.0;
+        let mut f = |t: f64, y: &[f64; 1]| [-LAMBDA * (y[0] - t.sin()) + t.cos()];
+        assert_eq!(stiffness(&[0], (&[3.0], &[1.0]), (&[2.0], &[0.0])), 1.0);
+        let tol = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-6,
+            max_step: 1.0,
+        };
+        let mut st = Dop853::new(tol, 1e-4);
+        let (mut t, mut y) = (0.0, [0.0]);
+        let mut f0 = f(t, &y);
+        let (mut bounds, mut worst) = (Vec::new(), 0.0_f64);
+        while t < 2.0 {
+            let mut s = st.step(&mut f, t, &y, &f0, 2.0 - t).expect("step");
+            st.dense(&mut f, &mut s);
+            for k in 0..=4 {
+                let tk = t + s.h * f64::from(k) / 4.0;
+                worst = worst.max((s.at(tk)[0] - tk.sin()).abs());
+            }
+            if t > 0.0 && s.t1() < 2.0 {
+                bounds.push(s.h * LAMBDA);
+            }
+            (t, y, f0) = (s.t1(), s.y1, s.f1);
+        }
+        let most = bounds.iter().copied().fold(0.0, f64::max);
+        // The first steps grow from 0.1/λ by the controller's factor of 6 at most.
+        let least = bounds[2..].iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(most <= STIFF_STEP * (1.0 + 1e-9), "h·λ up to {most}");
+        assert!(
+            bounds.len() > 300 && least > 0.9 * STIFF_STEP,
+            "{least}, {}",
+            bounds.len()
+        );
+        assert!(worst < 1e-6, "{worst:e}");
     }
 
     /// Adaptive: the tolerance is met, and 10⁴ tighter costs about 10^(4/8) ≈ 3× the steps.

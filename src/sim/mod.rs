@@ -72,8 +72,9 @@ impl Default for FrameRate {
 /// takes 4500 steps, its 1e-12 reference 8000).
 pub const MAX_STEPS: u64 = 20_000_000;
 
-/// The default step limit inside the crate's own unit tests: 2.3 times the most attempts
-/// (accepted and rejected steps) any of them makes (10 857), so that a broken coefficient or
+/// The default step limit inside the crate's own unit tests: 1.5 times the most attempts
+/// (accepted and rejected steps) any of them makes (16 785, a stiff rider's 1e-12 reference
+/// over 335 s), so that a broken coefficient or
 /// force fails a test in seconds wherever it runs a simulation (the sweep's, the viewer's and
 /// the wear study's tests too), instead of grinding towards [`MAX_STEPS`] past the mutation
 /// measure's timeout.

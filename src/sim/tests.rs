@@ -4027,6 +4027,32 @@ fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
     assert!((up[0] - 238.07).abs() < 0.01 && (down[0] - up[0] - 0.33).abs() < 0.01);
 }
 
+/// A stiff rider: 24 times the default gain (7.2 per km/h) closes the speed loop at about
+/// 160 /s, and the 8(5,3) pair, left to itself, stepped at the edge of its stability (h·|λ|
+/// about 6.1), where its dense output inside a step is far worse than its ends. The one-way
+/// clutch's torque creeps to zero at 0.1 N·m/s before 334.25 s (WMTC part 1 in A), and its
+/// upshift came 2.2 ms after the reference's; with the steps held to h·|λ| ≤ 5
+/// (`dop853::STIFF_STEP`) it comes where the reference has it.
+#[test]
+fn a_stiff_riders_upshift_comes_where_its_reference_has_it() {
+    let upshifts = |extra: &[&str]| {
+        let mut sets = vec![
+            "load.driver_kp_per_km_h=7.218400435491828",
+            "sim.duration_s=335",
+        ];
+        sets.extend_from_slice(extra);
+        let r = run(&with_sets("wmtc_part1_config_a.toml", &sets));
+        times_within(&r, EventKind::UpshiftStart, 334.0, 335.0)
+    };
+    let (up, up_ref) = (
+        upshifts(&[]),
+        upshifts(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]),
+    );
+    assert_eq!((up.len(), up_ref.len()), (1, 1), "{up:?} {up_ref:?}");
+    assert!((up[0] - up_ref[0]).abs() < 1e-6, "{up:?} vs {up_ref:?}");
+    assert!((up[0] - 334.2501).abs() < 1e-4, "{up:?}");
+}
+
 /// While shifting, the rider's reading of the current ratio is not clamped at n1: it reaches n1
 /// where the one-way clutch's overrun returns to zero, the downshift's root, and a clamp there
 /// put a kink into the stages past the root, which read it into the dense output before it.
