@@ -97,9 +97,30 @@ pub(super) const UPSHIFT: usize = {
     k
 };
 
-/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`] and [`UPSHIFT`].
-pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2] = {
-    let mut out = [0; SPEED_GUARDS.len() + 2];
+/// The places in [`PRECEDENCE`] of the rider's guards on its command and its feedforward
+/// (every rider guard but the trace miss): each stage's evaluation computed the command, and
+/// `Run::stage_dips` reads them from it.
+pub(super) const COMMAND_GUARDS: [usize; 5] = {
+    let mut out = [0; 5];
+    let (mut k, mut n) = (0, 0);
+    while k < PRECEDENCE.len() {
+        if matches!(PRECEDENCE[k], Guard::Rider(g) if !matches!(g, RiderGuard::Miss)) {
+            out[n] = k;
+            n += 1;
+        }
+        k += 1;
+    }
+    assert!(
+        n == out.len(),
+        "COMMAND_GUARDS lists every rider guard but the miss"
+    );
+    out
+};
+
+/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`], [`UPSHIFT`]
+/// and [`COMMAND_GUARDS`].
+pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len()] = {
+    let mut out = [0; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len()];
     let mut k = 0;
     while k < SPEED_GUARDS.len() {
         out[k] = SPEED_GUARDS[k];
@@ -107,6 +128,11 @@ pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2] = {
     }
     out[k] = MISS;
     out[k + 1] = UPSHIFT;
+    let mut n = 0;
+    while n < COMMAND_GUARDS.len() {
+        out[k + 2 + n] = COMMAND_GUARDS[n];
+        n += 1;
+    }
     out
 };
 

@@ -367,7 +367,22 @@ impl<'a> Model<'a> {
 
     /// The right-hand side: every component's rate in context `ctx` at (t, y).
     pub fn rhs(&self, ctx: &Ctx, t: f64, y: &State) -> State {
+        self.rhs_noting(ctx, t, y, |_| {})
+    }
+
+    /// [`Model::rhs`], handing the rider's command it computed on the way (a drive cycle's
+    /// only) to `note`: what a step's inside stages are read for by the rider's guards.
+    pub fn rhs_noting(
+        &self,
+        ctx: &Ctx,
+        t: f64,
+        y: &State,
+        note: impl FnOnce(&super::rider::RiderOut),
+    ) -> State {
         let rider = self.rider(ctx, t, y);
+        if let Some(r) = &rider {
+            note(r);
+        }
         let d = self.dynamics_with(ctx, t, y, rider.as_ref());
         let n2 = self.sys.gearbox.second_ratio;
         let (w1, w2) = (y[st::OMEGA1], y[st::OMEGA2]);

@@ -68,6 +68,48 @@ pub(super) struct RiderOut {
     pub motor_torque: Option<f64>,
 }
 
+impl RiderOut {
+    /// What the rider's guards read of it.
+    pub fn reading(&self) -> Reading {
+        Reading {
+            unsaturated: self.unsaturated,
+            ff_force: self.ff_force,
+            error: self.error,
+        }
+    }
+}
+
+/// What the rider's guards read of its command at a state ([`RiderGuard::of`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Reading {
+    /// The command before saturation.
+    pub unsaturated: f64,
+    /// The feedforward force at the wheel, N.
+    pub ff_force: f64,
+    /// e = v_trace − v, m/s.
+    pub error: f64,
+}
+
+impl Reading {
+    /// The four corners of the box of `readings`' commands and feedforward forces (the error
+    /// at NaN: the guards on the command do not read it). Nothing but NaN where there are no
+    /// readings.
+    pub fn corners<'a>(readings: impl Iterator<Item = &'a Reading>) -> [Reading; 4] {
+        let (mut u, mut ff) = ((f64::NAN, f64::NAN), (f64::NAN, f64::NAN));
+        for r in readings {
+            u = (r.unsaturated.min(u.0), r.unsaturated.max(u.1));
+            ff = (r.ff_force.min(ff.0), r.ff_force.max(ff.1));
+        }
+        [(u.0, ff.0), (u.0, ff.1), (u.1, ff.0), (u.1, ff.1)].map(|(unsaturated, ff_force)| {
+            Reading {
+                unsaturated,
+                ff_force,
+                error: f64::NAN,
+            }
+        })
+    }
+}
+
 /// The rider's guards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum RiderGuard {
@@ -111,9 +153,17 @@ impl RiderGuard {
     }
 
     pub fn value(self, m: &Model, ctx: &Ctx, t: f64, y: &State, memo: &mut Memo) -> f64 {
-        let Some(r) = memo.rider(m, ctx, t, y) else {
-            return f64::INFINITY;
-        };
+        match memo.rider(m, ctx, t, y) {
+            Some(r) => self.of(m, ctx, &r.reading()),
+            None => f64::INFINITY,
+        }
+    }
+
+    /// The guard's value from what the rider's guards read at a state (`r`): a step's inside
+    /// stages are read for it from the readings their evaluations computed
+    /// (`Run::stage_dips`).
+    #[inline]
+    pub fn of(self, m: &Model, ctx: &Ctx, r: &Reading) -> f64 {
         let u = r.unsaturated;
         match self {
             RiderGuard::Pedal if ctx.rider.braking => -u,

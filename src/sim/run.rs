@@ -3,11 +3,12 @@
 
 use super::frames::FrameSampler;
 use super::guards::{
-    Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS, UPSHIFT,
+    COMMAND_GUARDS, Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS,
+    UPSHIFT,
 };
 use super::integrator::{self, Step, Stepper, locate_root_traced};
 use super::model::{Ctx, Mode, Model, sign};
-use super::rider::RiderGuard;
+use super::rider::{Reading, RiderGuard, RiderOut};
 use super::shifts::ShiftTracker;
 use super::state::{self as st, State};
 use super::{
@@ -310,6 +311,61 @@ fn earliest_at_or_below_zero(
 /// zero (+∞ where none was): [`Run::stage_dips`].
 type StageDips = [f64; STAGE_GUARDS.len()];
 
+/// What the rider's guards read ([`Reading`]) at the latest right-hand-side evaluations, by
+/// time: those of a step's inside stages are among them (its last attempt's evaluations are
+/// the latest, in the stages' order), and [`Run::stage_dips`] reads the rider's guards from
+/// them at no evaluation.
+struct Commands {
+    /// (t, reading); t is NaN where nothing is kept yet (NaN equals no time).
+    at: [(f64, Reading); COMMANDS_KEPT],
+    next: usize,
+}
+
+/// More than one attempt of the stepper with the most stages evaluates (Verner's 9(8) pair:
+/// 16 with the next step's first).
+const COMMANDS_KEPT: usize = 32;
+
+impl Commands {
+    fn new() -> Self {
+        let empty = Reading {
+            unsaturated: f64::NAN,
+            ff_force: f64::NAN,
+            error: f64::NAN,
+        };
+        Commands {
+            at: [(f64::NAN, empty); COMMANDS_KEPT],
+            next: 0,
+        }
+    }
+
+    fn note(&mut self, t: f64, r: &RiderOut) {
+        self.at[self.next] = (t, r.reading());
+        self.next = (self.next + 1) % COMMANDS_KEPT;
+    }
+
+    /// Where the latest reading at time `t` exactly is kept (a stage's time is the stepper's
+    /// own t0 + c·h, the same rounding), if one is.
+    fn position(&self, t: f64) -> Option<usize> {
+        (1..=COMMANDS_KEPT)
+            .map(|back| (self.next + COMMANDS_KEPT - back) % COMMANDS_KEPT)
+            .find(|&p| self.at[p].0 == t)
+    }
+
+    /// The readings at the times `times`, in the order evaluated: each is looked for right
+    /// after the one before it first, then among all.
+    fn read(&self, times: impl Iterator<Item = f64>, out: &mut [Option<Reading>]) {
+        let mut last: Option<usize> = None;
+        for (o, t) in out.iter_mut().zip(times) {
+            let next = last.map(|p| (p + 1) % COMMANDS_KEPT);
+            let found = next
+                .filter(|&p| self.at[p].0 == t)
+                .or_else(|| self.position(t));
+            *o = found.map(|p| self.at[p].1);
+            last = found;
+        }
+    }
+}
+
 /// Whether the slip heat, which only grows, fell from `q0` to `q1` J by more than rounding:
 /// 1e-9 of it, or 1e-9 J near zero.
 fn heat_fell(q0: f64, q1: f64) -> bool {
@@ -541,6 +597,8 @@ struct Loop {
     at_instant: usize,
     /// The last crossing taken: its time and guard.
     taken: Option<(f64, Guard)>,
+    /// The rider's commands at the latest evaluations.
+    commands: Commands,
 }
 
 impl Run<'_> {
@@ -726,6 +784,7 @@ impl Run<'_> {
             spent_at: None,
             taken: None,
             at_instant: 0,
+            commands: Commands::new(),
         };
         let result = self.steps_until_stop(sink, &mut lp);
         let c = lp.stepper.control();
@@ -835,11 +894,13 @@ impl Run<'_> {
         }
         let ctx = self.ctx;
         let model = &self.model;
-        let mut f = |t: f64, y: &State| model.rhs(&ctx, t, y);
+        let commands = &mut lp.commands;
+        let mut noting = |t: f64, y: &State| model.rhs_noting(&ctx, t, y, |r| commands.note(t, r));
         let mut step = lp
             .stepper
-            .step(&mut f, self.t, &self.y, &lp.f0, t_end - self.t)
+            .step(&mut noting, self.t, &self.y, &lp.f0, t_end - self.t)
             .map_err(|e| SimError::StepTooSmall { t: e.t, h: e.h })?;
+        let mut f = |t: f64, y: &State| model.rhs(&ctx, t, y);
         if let Some(i) = step.y1.iter().position(|v| !v.is_finite()) {
             return Err(SimError::NonFinite {
                 t: step.t1(),
@@ -862,7 +923,7 @@ impl Run<'_> {
             lp.stepper.control().refuse_last(0.5 * step.h);
             return Ok(None);
         }
-        let dips = self.stage_dips(&ctx, &lp.stepper, (&lp.g0, &g1s), &step.y1);
+        let dips = self.stage_dips(&ctx, lp, (&g1s, &step));
         self.steps += 1;
         // Attempts, not only accepted steps (as Hairer's nmax): a broken error estimate that
         // rejects nearly every try is a runaway too.
@@ -1100,26 +1161,28 @@ impl Run<'_> {
         }
     }
 
-    /// Where a guard that reads only the shaft speeds ([`Guard::reads_speeds_only`]), the
-    /// trace miss or the upshift ([`STAGE_GUARDS`]), above zero at both ends of the step just
-    /// taken (`g0`, `g1`), is at or below zero at one of its inside stages: the earliest such
-    /// stage's node, by guard in [`STAGE_GUARDS`] order (+∞ for the others). A guard can dip through zero and back within one step, which its
-    /// ends do not show: a slip that touches zero between two slipping ends (a rider with 23
-    /// times the default gain locked up 10 s late, WMTC part 1 in A, random overrides), the
-    /// motor's speed below a table point and back. The stages' derivatives carry the speeds
-    /// there (θ̇ = ω), so the look costs no evaluation; a stage's state is only an
+    /// Where a guard of [`STAGE_GUARDS`] (one that reads only the shaft speeds, the trace miss,
+    /// the upshift, the rider's command and feedforward), above zero at both ends of the step
+    /// just taken (`lp.g0`, `g1`), is at or below zero at one of its inside stages: the
+    /// earliest such stage's node, by guard in [`STAGE_GUARDS`] order (+∞ for the others). A
+    /// guard can dip through zero and back within one step, which its ends do not show: a
+    /// slip that touches zero between two slipping ends (a rider with 23 times the default
+    /// gain locked up 10 s late, WMTC part 1 in A, random overrides), the motor's speed below
+    /// a table point and back, a brake let go for 70 ms. The stages' derivatives carry the
+    /// speeds there (θ̇ = ω), and their evaluations computed the rider's command
+    /// ([`Commands`]), so the look costs no evaluation; a stage's state is only an
     /// approximation, and [`Run::first_crossing`] reads the dense output at the node before
     /// it takes the dip.
     fn stage_dips(
         &self,
         ctx: &Ctx,
-        stepper: &integrator::Stepper<{ st::N }>,
-        (g0, g1): (&GuardValues, &GuardValues),
-        y1: &State,
+        lp: &Loop,
+        (g1, step): (&GuardValues, &Step<{ st::N }>),
     ) -> Option<StageDips> {
+        let (g0, y1) = (&lp.g0, &step.y1);
         // The box of the stages' speeds. Each guard is concave in the speeds, so its least
         // value over the box, at a corner, bounds its values at the stages from below.
-        let (nodes, stages) = stepper.inside_stages();
+        let (nodes, stages) = lp.stepper.inside_stages();
         let speeds = SpeedBox::of(stages);
         // A guard further above zero at either end than its slope times the box's stray from
         // that end's speeds cannot reach zero in it.
@@ -1171,6 +1234,32 @@ impl Run<'_> {
                 SPEED_GUARDS.len() + 1,
                 earliest_at_or_below_zero(nodes, stages, at),
             );
+        }
+        // The rider's guards on its command and its feedforward read the commands the stages'
+        // evaluations computed, each found by its stage's time.
+        let armed = |k: usize| g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0;
+        if COMMAND_GUARDS.into_iter().any(armed) {
+            let mut commands = [None; COMMANDS_KEPT];
+            let times = nodes.iter().map(|&c| step.t0 + c * step.h);
+            lp.commands.read(times, &mut commands);
+            // Each of these guards is monotone in the command or in the feedforward force, so
+            // its least value over the box of the stages' readings, at a corner, bounds its
+            // values at the stages from below (a unit test holds them to it).
+            let corners = Reading::corners(commands.iter().flatten());
+            for (n, k) in COMMAND_GUARDS.into_iter().enumerate() {
+                let Guard::Rider(guard) = PRECEDENCE[k] else {
+                    continue;
+                };
+                if !armed(k) || corners.iter().all(|r| guard.of(&self.model, ctx, r) > 0.0) {
+                    continue;
+                }
+                let dip = (nodes.iter().zip(&commands))
+                    .filter_map(|(&c, r)| r.map(|r| (c, guard.of(&self.model, ctx, &r))))
+                    .filter(|&(_, v)| v <= 0.0)
+                    .map(|(c, _)| c)
+                    .reduce(f64::min);
+                mark(SPEED_GUARDS.len() + 2 + n, dip);
+            }
         }
         dips
     }
@@ -1744,5 +1833,47 @@ mod tests {
         assert!(earlier(Some((5.0, shoe)), 4.0));
         assert!(!earlier(Some((5.0, shoe)), 5.0));
         assert!(!earlier(Some((5.0, shoe)), 6.0));
+    }
+
+    /// The readings kept by time: the latest at a time is found, an older one at the same
+    /// time is not, a run of times is read in order (and out of order), and the oldest falls
+    /// out once the ring has come round.
+    #[test]
+    fn the_readings_kept_are_found_by_their_time() {
+        let r = |u: f64| RiderOut {
+            trace_speed: 0.0,
+            speed: 0.0,
+            error: 0.0,
+            ff_force: 0.0,
+            feedforward: 0.0,
+            unsaturated: u,
+            command: u,
+            road_torque: 0.0,
+            backward: false,
+            motor_torque: None,
+        };
+        let u = |kept: &Commands, times: &[f64]| {
+            let mut out = [None; 4];
+            kept.read(times.iter().copied(), &mut out);
+            out.map(|r| r.map(|r| r.unsaturated))
+        };
+        let mut kept = Commands::new();
+        assert_eq!(u(&kept, &[0.0]), [None; 4]);
+        kept.note(1.0, &r(0.1));
+        kept.note(2.0, &r(0.2));
+        kept.note(1.0, &r(0.3));
+        kept.note(3.0, &r(0.4));
+        assert_eq!(u(&kept, &[1.0]), [Some(0.3), None, None, None]);
+        assert_eq!(u(&kept, &[1.0, 3.0]), [Some(0.3), Some(0.4), None, None]);
+        assert_eq!(
+            u(&kept, &[3.0, 2.0, 1.5, 1.0]),
+            [Some(0.4), Some(0.2), None, Some(0.3)]
+        );
+        for k in 0..COMMANDS_KEPT - 2 {
+            kept.note(10.0 + k as f64, &r(0.0));
+        }
+        // 2.0 was the second of COMMANDS_KEPT + 2 notes: gone; the third (1.0, 0.3) is the
+        // oldest.
+        assert_eq!(u(&kept, &[2.0, 1.0]), [None, Some(0.3), None, None]);
     }
 }

@@ -3995,6 +3995,57 @@ fn the_upshift_read_from_a_states_rates_is_its_guard() {
     assert_eq!(checked, 1200);
 }
 
+/// The rider's guards on its command and its feedforward (`COMMAND_GUARDS`) are each monotone
+/// in the command or in the feedforward force, so that the least of the four corners of a box
+/// of readings bounds them over the readings (what `Run::stage_dips` takes for granted):
+/// checked for random sets of ten readings, in every combination of the rider's pedal,
+/// saturation and feedforward side.
+#[test]
+fn the_command_guards_are_bounded_by_their_readings_corners() {
+    use crate::sim::guards::{COMMAND_GUARDS, Guard, PRECEDENCE};
+    use crate::sim::model::Model;
+    use crate::sim::rider::Reading;
+    let mut uniform = uniform_draws(0x2545_f491_4f6c_dd1d_u64);
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let mut checked = 0;
+    for braking in [false, true] {
+        for saturated in [-1, 0, 1] {
+            for ff_drive in [false, true] {
+                let mut ctx = m.initial_ctx();
+                (ctx.rider.braking, ctx.rider.saturated) = (braking, saturated);
+                ctx.rider.ff_drive = ff_drive;
+                for _ in 0..50 {
+                    let readings: Vec<Reading> = (0..10)
+                        .map(|_| Reading {
+                            unsaturated: uniform(-1.5, 1.5),
+                            ff_force: uniform(-300.0, 300.0),
+                            error: uniform(-1.0, 1.0),
+                        })
+                        .collect();
+                    let corners = Reading::corners(readings.iter());
+                    for k in COMMAND_GUARDS {
+                        let Guard::Rider(g) = PRECEDENCE[k] else {
+                            panic!("{k} is not a rider's guard");
+                        };
+                        let least = |rs: &[Reading]| {
+                            rs.iter()
+                                .map(|r| g.of(&m, &ctx, r))
+                                .fold(f64::INFINITY, f64::min)
+                        };
+                        let (bound, over) = (least(&corners), least(&readings));
+                        assert!(bound <= over, "{g:?}: corners {bound} above {over}");
+                        // The bound is a reading's own value for a guard of one variable.
+                        assert!(over - bound < 1e-12 * over.abs().max(1.0), "{g:?}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 2 * 3 * 2 * 50 * COMMAND_GUARDS.len());
+}
+
 /// A dip of the upshift guard inside one step, read at its stages: WMTC part 1 in A with a
 /// rider of 21 times the default integral gain (2.06 per m), air 8.5 times as dense and a
 /// 100 km/h trace tolerance starts an upshift at 238.07 s and downshifts 0.33 s later, as its
@@ -4025,6 +4076,37 @@ fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
     assert_eq!((up_ref.len(), down_ref.len()), (1, 1));
     assert!((up[0] - up_ref[0]).abs() < 1e-6 && (down[0] - down_ref[0]).abs() < 1e-6);
     assert!((up[0] - 238.07).abs() < 0.01 && (down[0] - up[0] - 0.33).abs() < 0.01);
+}
+
+/// The rider's guards on its command are read at a step's stages from the commands their
+/// evaluations computed. WMTC part 1 in A with k_i = 9.2 per m lets go of the brake at
+/// 449.231 s and brakes again at 449.299 s, both inside one 0.109 s step; read only at the
+/// steps' ends the throttle blip was lost, the input shaft stayed at the contact speed it was
+/// coasting at, and the downshift came 3.1 ms late, with the shoes' release 2 µs after it
+/// instead of 3.2 ms (random overrides against their references, 2026-12-25).
+#[test]
+fn a_brake_let_go_for_70_ms_inside_a_step_is_seen() {
+    let events = |extra: &[&str]| {
+        let mut sets = vec![
+            "load.driver_ki_per_m=9.201674827071137",
+            "sim.duration_s=450",
+        ];
+        sets.extend_from_slice(extra);
+        let r = run(&with_sets("wmtc_part1_config_a.toml", &sets));
+        let down = times_within(&r, EventKind::Downshift, 449.0, 450.0);
+        let release = times_within(&r, EventKind::ShoeRelease, 449.0, 450.0);
+        (down, release)
+    };
+    let (down, release) = events(&[]);
+    let (down_ref, release_ref) = events(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    assert_eq!((down.len(), release.len()), (1, 1), "{down:?} {release:?}");
+    assert_eq!((down_ref.len(), release_ref.len()), (1, 1));
+    assert!(
+        (down[0] - down_ref[0]).abs() < 1e-6 && (release[0] - release_ref[0]).abs() < 1e-6,
+        "downshift {down:?} vs {down_ref:?}, release {release:?} vs {release_ref:?}"
+    );
+    assert!((down[0] - 449.3446).abs() < 1e-4, "{down:?}");
+    assert!((release[0] - down[0] - 3.2e-3).abs() < 1e-4, "{release:?}");
 }
 
 /// A stiff rider: 24 times the default gain (7.2 per km/h) closes the speed loop at about
