@@ -290,14 +290,19 @@ impl Model<'_> {
         self.sys.gearbox.driven_inertia * f[st::OMEGA2] - tau_c + load
     }
 
-    /// The rider's guards' values at one state (the others left at +∞), the rider evaluated
-    /// once: the sub-states that every transition re-derives from the command's value
-    /// ([`Model::derive_rider`]), so a crossing of one missed inside a step would be taken
-    /// there without its event, and the trace miss.
-    pub fn rider_guards(&self, ctx: &Ctx, t: f64, y: &State, out: &mut GuardValues) {
+    /// The values at a step's cut of the guards read there again (the others left at +∞),
+    /// the rider and the dynamics evaluated once: the rider's, whose sub-states every
+    /// transition re-derives from the command's value ([`Model::derive_rider`]), so a crossing
+    /// of one missed inside a step would be taken there without its event, the trace miss,
+    /// and the upshift, which would fire at the cut, late.
+    pub fn cut_guards(&self, ctx: &Ctx, t: f64, y: &State, out: &mut GuardValues) {
         let mut memo = Memo::default();
         for (v, guard) in out.iter_mut().zip(PRECEDENCE) {
-            *v = if matches!(guard, Guard::Rider(_)) && guard.active(self, ctx) {
+            let read = matches!(
+                guard,
+                Guard::Rider(_) | Guard::Drivetrain(DrivetrainGuard::Upshift)
+            );
+            *v = if read && guard.active(self, ctx) {
                 guard.value(self, ctx, t, y, &mut memo)
             } else {
                 f64::INFINITY

@@ -1363,16 +1363,19 @@ impl Run<'_> {
         // unseen; the rider's sub-states would then be re-derived from the command there,
         // without their transition (WMTC part 2 in B lost a command's coming off full throttle
         // for 48 ms this way, and every later event moved by up to 2e-4 s). So the rider's
-        // guards are read again at the cut (one rider evaluation; the others, a full
-        // right-hand side, would cost 2.7 % of a ride, and one of them found late fires at the
-        // cut with its event): one at or below zero there that started above it crossed before
-        // the cut, and its root is located between the two.
+        // guards and the upshift are read again at the cut (one rider and one dynamics
+        // evaluation; an upshift found there would otherwise fire at the cut, late: WMTC part 2
+        // in B with k_i = 9.4 per m had its 52 ms shift from 337.640 s begin 21 ms late, at a
+        // motor segment's crossing; the others, a full right-hand side, would cost 2.7 % of a
+        // ride, and one of them found late fires at the cut with its event): one at or below
+        // zero there that started above it crossed before the cut, and its root is located
+        // between the two.
         if let Some((t_cut, found)) = first
             && t_cut > step.t0
         {
             let s_cut = (t_cut - step.t0) / step.h;
             let mut at_cut = [f64::INFINITY; PRECEDENCE.len()];
-            m.rider_guards(ctx, t_cut, &step.at(t_cut), &mut at_cut);
+            m.cut_guards(ctx, t_cut, &step.at(t_cut), &mut at_cut);
             for (k, guard) in PRECEDENCE.into_iter().enumerate() {
                 let (start, cut) = (g0[k], at_cut[k]);
                 if guard == found || skip.contains(&guard) || !(start > 0.0 && cut <= 0.0) {

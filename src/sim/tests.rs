@@ -4135,6 +4135,35 @@ fn a_stiff_riders_upshift_comes_where_its_reference_has_it() {
     assert!((up[0] - 334.2501).abs() < 1e-4, "{up:?}");
 }
 
+/// The upshift is read again where another guard cuts a step (`Model::cut_guards`): WMTC
+/// part 2 in B at −24 °C with k_i = 9.4 per m shifts for 52 ms from 337.640 s, a dip of the
+/// one-way clutch's torque that no stage of its 0.19 s step showed. A motor segment's crossing
+/// cut the step inside it, and the upshift, found at the cut, fired there, 21 ms late.
+#[test]
+fn an_upshift_inside_a_step_that_another_guard_cuts_is_located_before_the_cut() {
+    let shift = |extra: &[&str]| {
+        let mut sets = vec![
+            "thermal.ambient_c=-24.04747064346677",
+            "load.driver_ki_per_m=9.358997550219463",
+            "sim.duration_s=338",
+        ];
+        sets.extend_from_slice(extra);
+        let r = run(&with_sets("wmtc_part2_config_b.toml", &sets));
+        let up = times_within(&r, EventKind::UpshiftStart, 337.5, 337.8);
+        let down = times_within(&r, EventKind::Downshift, 337.5, 337.8);
+        (up, down)
+    };
+    let (up, down) = shift(&[]);
+    let (up_ref, down_ref) = shift(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    assert_eq!((up.len(), down.len()), (1, 1), "{up:?} {down:?}");
+    assert_eq!((up_ref.len(), down_ref.len()), (1, 1));
+    assert!(
+        (up[0] - up_ref[0]).abs() < 1e-5 && (down[0] - down_ref[0]).abs() < 1e-5,
+        "upshift {up:?} vs {up_ref:?}, downshift {down:?} vs {down_ref:?}"
+    );
+    assert!((up[0] - 337.6405).abs() < 1e-4 && (down[0] - up[0] - 0.052).abs() < 1e-3);
+}
+
 /// While shifting, the rider's reading of the current ratio is not clamped at n1: it reaches n1
 /// where the one-way clutch's overrun returns to zero, the downshift's root, and a clamp there
 /// put a kink into the stages past the root, which read it into the dense output before it.
