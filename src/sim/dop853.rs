@@ -238,24 +238,28 @@ const D: [[(usize, f64); 12]; 4] = [
 /// where a fifth of the attempts are rejected and the dense output inside a step is 100 times
 /// further off than its ends. A rider of 24 times the default gain (7.2 per km/h) closes its
 /// speed loop at about 160 /s: at the edge, an upshift whose guard crept to zero came 2.2 ms
-/// after its 1e-12 reference; at 4, 2.7 µs, for 7 % more attempts (at 5, one of 358 random
+/// after its 1e-12 reference; at 4, 2.6 µs, for 8 % more attempts (at 5, one of 358 random
 /// rides was still 0.3 ms off; at 3 the default ride's events moved past 1e-6 s of their
 /// reference).
-pub const STIFF_STEP: f64 = 4.0;
+pub(super) const STIFF_STEP: f64 = 4.0;
 
 /// |λ| of the Jacobian's dominant eigenvalue, 1/s, estimated from two states at the step's end
-/// and their derivatives, over the components the error estimate controls:
+/// and their derivatives, over the components the error estimate controls, each in units of
+/// its error scale `scale(i)` (so that no unit, J or rad/s, outweighs the others):
 /// ‖f(y1) − f(y12)‖ / ‖y1 − y12‖ (Hairer & Wanner, *Solving Ordinary Differential Equations
-/// II*, §IV.2, and their DOP853's test). Zero where the two states are the same.
-pub fn stiffness<const N: usize>(
+/// II*, §IV.2, and their DOP853's test, there unweighted). Zero where the two states are the
+/// same.
+pub(super) fn stiffness<const N: usize>(
     components: &[usize],
+    scale: impl Fn(usize) -> f64,
     (f1, f12): (&[f64; N], &[f64; N]),
     (y1, y12): (&[f64; N], &[f64; N]),
 ) -> f64 {
     let (mut num, mut den) = (0.0, 0.0);
     for &i in components {
-        num += (f1[i] - f12[i]) * (f1[i] - f12[i]);
-        den += (y1[i] - y12[i]) * (y1[i] - y12[i]);
+        let w = 1.0 / scale(i);
+        num += ((f1[i] - f12[i]) * w).powi(2);
+        den += ((y1[i] - y12[i]) * w).powi(2);
     }
     if den > 0.0 { (num / den).sqrt() } else { 0.0 }
 }
@@ -501,8 +505,19 @@ impl<const N: usize> Dop853<N> {
                 self.reject = false;
                 let f1 = f(t + h, &y1);
                 self.c.evaluations += 1;
-                let lambda = stiffness(self.c.components.controlled(), (&f1, &k[12]), (&y1, &y12));
-                self.c.h = next.min(self.c.tol.max_step).min(STIFF_STEP / lambda);
+                self.c.h = next.min(self.c.tol.max_step);
+                // Not from a step the caller cut short: its last stage can sit within rounding
+                // of its end, and the estimate is noise there.
+                if !(h == h_limit && h_limit < proposed) {
+                    let c = &self.c;
+                    let scale = |i: usize| c.scale(y[i], y1[i]);
+                    let lambda =
+                        stiffness(c.components.controlled(), scale, (&f1, &k[12]), (&y1, &y12));
+                    // At most a sixth of this step off the next at once, whatever the estimate.
+                    if lambda.is_finite() && lambda > 0.0 {
+                        self.c.h = self.c.h.min((STIFF_STEP / lambda).max(h / 6.0));
+                    }
+                }
                 self.k[13] = f1;
                 self.last = Some((t, h, *y));
                 return Ok(Step::without_dense(t, h, y1, f1));
@@ -713,7 +728,14 @@ mod tests {
     fn a_stiff_problem_steps_at_the_stiffness_bound_and_stays_accurate() {
         const LAMBDA: f64 = 1000.0;
         let mut f = |t: f64, y: &[f64; 1]| [-LAMBDA * (y[0] - t.sin()) + t.cos()];
-        assert_eq!(stiffness(&[0], (&[3.0], &[1.0]), (&[2.0], &[0.0])), 1.0);
+        // By hand: Δf = (2, 6), Δy = (2, 2) in units of scales 1 and 2: (2, 3)/(2, 1), √13/√5.
+        let lambda = stiffness(
+            &[0, 1],
+            |i| [1.0, 2.0][i],
+            (&[3.0, 7.0], &[1.0, 1.0]),
+            (&[2.0, 2.0], &[0.0, 0.0]),
+        );
+        assert!((lambda - (13.0_f64 / 5.0).sqrt()).abs() < 1e-15, "{lambda}");
         let tol = Tolerances {
             rtol: 1e-6,
             atol: 1e-6,

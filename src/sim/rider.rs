@@ -233,14 +233,22 @@ impl Model<'_> {
         // overrun returns to 0, the downshift guard cuts the step there, and a clamp would put
         // a kink in the right-hand side at the guard's root, which the stages past it would
         // read into the dense output before it (WMTC part 1 in B with no spring rate had a
-        // downshift 0.1 ms early, with ω1 off by 8e-3 rpm inside its 0.64 s step).
+        // downshift 0.1 ms early, with ω1 off by 8e-3 rpm inside its 0.64 s step). Nor, with
+        // the clutch slipping forwards, at n2: it would reach n2 (n1 − n2)·w0 past the
+        // lock-up's root, and the stages past the root would read that kink too; half of n2
+        // keeps the feedforward's division away from zero there. Past those roots the
+        // unclamped ratio is read only at the stages (and, by the overrun's rounding, where a
+        // downshift declines to lock). Slipping backwards, the ratio sits at its clamp n2 for
+        // most of the shift and leaves it (n1 − n2)·w0 of slip before the lock-up: a kink
+        // inside the shift, at no guard, that is left.
         let w0 = RATIO_REGULARISATION_RAD_S;
-        let top = match ctx.mode {
-            Mode::Shift(_) => f64::INFINITY,
-            _ => g.first_ratio,
+        let (bottom, top) = match ctx.mode {
+            Mode::Shift(s) if s > 0.0 => (0.5 * g.second_ratio, f64::INFINITY),
+            Mode::Shift(_) => (g.second_ratio, f64::INFINITY),
+            _ => (g.second_ratio, g.first_ratio),
         };
         let ratio = ((y[st::OMEGA1] + g.first_ratio * w0) / (w_out.max(0.0) + w0))
-            .max(g.second_ratio)
+            .max(bottom)
             .min(top);
         let inertia = g.input_inertia * ratio * ratio + g.driven_inertia * g.second_ratio.powi(2);
         let slope = c

@@ -1242,6 +1242,12 @@ impl Run<'_> {
             let mut commands = [None; COMMANDS_KEPT];
             let times = nodes.iter().map(|&c| step.t0 + c * step.h);
             lp.commands.read(times, &mut commands);
+            // Every evaluation of a ride notes its reading, the stages' last: none is missing.
+            debug_assert!(
+                commands[..nodes.len()].iter().all(Option::is_some),
+                "a stage's reading is not kept at t = {}",
+                step.t0
+            );
             // Each of these guards is monotone in the command or in the feedforward force, so
             // its least value over the box of the stages' readings, at a corner, bounds its
             // values at the stages from below (a unit test holds them to it).
@@ -1366,10 +1372,10 @@ impl Run<'_> {
         // guards and the upshift are read again at the cut (one rider and one dynamics
         // evaluation; an upshift found there would otherwise fire at the cut, late: WMTC part 2
         // in B with k_i = 9.4 per m had its 52 ms shift from 337.640 s begin 21 ms late, at a
-        // motor segment's crossing; the others, a full right-hand side, would cost 2.7 % of a
-        // ride, and one of them found late fires at the cut with its event): one at or below
-        // zero there that started above it crossed before the cut, and its root is located
-        // between the two.
+        // motor segment's crossing; every guard, a full right-hand side at each cut, was
+        // measured at 2.7 % of a ride before the upshift was read here, and one of the others
+        // found late fires at the cut with its event): one at or below zero there that started
+        // above it crossed before the cut, and its root is located between the two.
         if let Some((t_cut, found)) = first
             && t_cut > step.t0
         {

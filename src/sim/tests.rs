@@ -4113,7 +4113,7 @@ fn a_brake_let_go_for_70_ms_inside_a_step_is_seen() {
 /// 160 /s, and the 8(5,3) pair, left to itself, stepped at the edge of its stability (h·|λ|
 /// about 6.1), where its dense output inside a step is far worse than its ends. The one-way
 /// clutch's torque creeps to zero at 0.1 N·m/s before 334.25 s (WMTC part 1 in A), and its
-/// upshift came 2.2 ms after the reference's; with the steps held to h·|λ| ≤ 5
+/// upshift came 2.2 ms after the reference's; with the steps held to h·|λ| ≤ 4
 /// (`dop853::STIFF_STEP`) it comes where the reference has it.
 #[test]
 fn a_stiff_riders_upshift_comes_where_its_reference_has_it() {

@@ -118,7 +118,11 @@ fn a_cycle_front_is_feasible_non_dominated_and_reproducible() {
     assert!(o.status.success(), "{:?}", text(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
     let heat = j["cycle"]["clutch_heat_j"].as_f64().expect("heat");
-    assert!(front.iter().any(|r| r[2] == heat), "{heat} not in {csv}");
+    // The same ride to the last bit, read back within an ulp: serde_json's default float
+    // parser (without its `float_roundtrip` feature) reads 15809.202686324023 as
+    // 15809.202686324024, where the CSV's `str::parse` is exact.
+    let same = |r: &Vec<f64>| (r[2] - heat).abs() <= 2.0 * f64::EPSILON * heat.abs();
+    assert!(front.iter().any(same), "{heat} not in {csv}");
     // The recording holds the search and the knee's own ride.
     let (rec_rows, _, blueprint) = super::recording::read_back(&dir.path().join("f1.rrd"));
     assert!(blueprint);
