@@ -3903,6 +3903,34 @@ fn misses_as_the_reference(scene: &str, sets: &[&str], (lo, hi): (f64, f64)) -> 
     ride.iter().map(|e| e.1).collect()
 }
 
+/// The times of each of `kinds` within [lo, hi] s of a ride with `sets` and of its tight
+/// reference (Verner 9(8) at 1e-12): the same number of each, each within `tol` s of its
+/// reference's; the ride's are returned, by kind.
+fn events_as_the_reference(
+    scene: &str,
+    sets: &[&str],
+    kinds: &[EventKind],
+    (lo, hi): (f64, f64),
+    tol: f64,
+) -> Vec<Vec<f64>> {
+    let times = |extra: &[&str]| {
+        let all: Vec<&str> = sets.iter().chain(extra).copied().collect();
+        let r = run(&with_sets(scene, &all));
+        kinds
+            .iter()
+            .map(|&k| times_within(&r, k, lo, hi))
+            .collect::<Vec<_>>()
+    };
+    let ride = times(&[]);
+    let reference = times(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    for ((kind, a), b) in kinds.iter().zip(&ride).zip(&reference) {
+        assert_eq!(a.len(), b.len(), "{kind:?}: {a:?} vs {b:?}");
+        let close = a.iter().zip(b).all(|(x, y)| (x - y).abs() < tol);
+        assert!(close, "{kind:?}: {a:?} vs the reference's {b:?}");
+    }
+    ride
+}
+
 /// The trace miss reads |e| alone, and each stage's derivative carries e², so it too is read
 /// at a step's stages. WMTC part 2 in B with a 0.183 km/h tolerance comes back within it at
 /// 432.241 s and leaves it again at 432.402 s, as its reference does; read only at the steps'
@@ -4053,28 +4081,26 @@ fn the_command_guards_are_bounded_by_their_readings_corners() {
 /// lost (random overrides against their references, 2026-12-25).
 #[test]
 fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
-    let shifts = |extra: &[&str]| {
-        let mut sets = vec![
-            "load.driver_ki_per_m=2.055946000677318",
-            "load.air_density_kg_m3=9.901916349948273",
-            "load.trace_tolerance_km_h=100",
-            "sim.duration_s=239",
-        ];
-        sets.extend_from_slice(extra);
-        let r = run(&with_sets("wmtc_part1_config_a.toml", &sets));
-        let up = times_within(&r, EventKind::UpshiftStart, 237.0, 239.0);
-        let down = times_within(&r, EventKind::Downshift, 237.0, 239.0);
-        (up, down)
-    };
-    let (up, down) = shifts(&[]);
-    let (up_ref, down_ref) = shifts(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    let sets = [
+        "load.driver_ki_per_m=2.055946000677318",
+        "load.air_density_kg_m3=9.901916349948273",
+        "load.trace_tolerance_km_h=100",
+        "sim.duration_s=239",
+    ];
+    let kinds = [EventKind::UpshiftStart, EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_a.toml",
+        &sets,
+        &kinds,
+        (237.0, 239.0),
+        1e-6,
+    );
+    let [up, down] = [&t[0], &t[1]];
     assert_eq!(
         (up.len(), down.len()),
         (1, 1),
         "upshifts {up:?}, downshifts {down:?}"
     );
-    assert_eq!((up_ref.len(), down_ref.len()), (1, 1));
-    assert!((up[0] - up_ref[0]).abs() < 1e-6 && (down[0] - down_ref[0]).abs() < 1e-6);
     assert!((up[0] - 238.07).abs() < 0.01 && (down[0] - up[0] - 0.33).abs() < 0.01);
 }
 
@@ -4086,25 +4112,20 @@ fn an_upshift_that_starts_and_ends_inside_a_step_is_seen() {
 /// instead of 3.2 ms (random overrides against their references, 2026-12-25).
 #[test]
 fn a_brake_let_go_for_70_ms_inside_a_step_is_seen() {
-    let events = |extra: &[&str]| {
-        let mut sets = vec![
-            "load.driver_ki_per_m=9.201674827071137",
-            "sim.duration_s=450",
-        ];
-        sets.extend_from_slice(extra);
-        let r = run(&with_sets("wmtc_part1_config_a.toml", &sets));
-        let down = times_within(&r, EventKind::Downshift, 449.0, 450.0);
-        let release = times_within(&r, EventKind::ShoeRelease, 449.0, 450.0);
-        (down, release)
-    };
-    let (down, release) = events(&[]);
-    let (down_ref, release_ref) = events(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
-    assert_eq!((down.len(), release.len()), (1, 1), "{down:?} {release:?}");
-    assert_eq!((down_ref.len(), release_ref.len()), (1, 1));
-    assert!(
-        (down[0] - down_ref[0]).abs() < 1e-6 && (release[0] - release_ref[0]).abs() < 1e-6,
-        "downshift {down:?} vs {down_ref:?}, release {release:?} vs {release_ref:?}"
+    let sets = [
+        "load.driver_ki_per_m=9.201674827071137",
+        "sim.duration_s=450",
+    ];
+    let kinds = [EventKind::Downshift, EventKind::ShoeRelease];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_a.toml",
+        &sets,
+        &kinds,
+        (449.0, 450.0),
+        1e-6,
     );
+    let [down, release] = [&t[0], &t[1]];
+    assert_eq!((down.len(), release.len()), (1, 1), "{down:?} {release:?}");
     assert!((down[0] - 449.3446).abs() < 1e-4, "{down:?}");
     assert!((release[0] - down[0] - 3.2e-3).abs() < 1e-4, "{release:?}");
 }
@@ -4117,22 +4138,20 @@ fn a_brake_let_go_for_70_ms_inside_a_step_is_seen() {
 /// (`dop853::STIFF_STEP`) it comes where the reference has it.
 #[test]
 fn a_stiff_riders_upshift_comes_where_its_reference_has_it() {
-    let upshifts = |extra: &[&str]| {
-        let mut sets = vec![
-            "load.driver_kp_per_km_h=7.218400435491828",
-            "sim.duration_s=335",
-        ];
-        sets.extend_from_slice(extra);
-        let r = run(&with_sets("wmtc_part1_config_a.toml", &sets));
-        times_within(&r, EventKind::UpshiftStart, 334.0, 335.0)
-    };
-    let (up, up_ref) = (
-        upshifts(&[]),
-        upshifts(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]),
+    let sets = [
+        "load.driver_kp_per_km_h=7.218400435491828",
+        "sim.duration_s=335",
+    ];
+    let kinds = [EventKind::UpshiftStart];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_a.toml",
+        &sets,
+        &kinds,
+        (334.0, 335.0),
+        1e-6,
     );
-    assert_eq!((up.len(), up_ref.len()), (1, 1), "{up:?} {up_ref:?}");
-    assert!((up[0] - up_ref[0]).abs() < 1e-6, "{up:?} vs {up_ref:?}");
-    assert!((up[0] - 334.2501).abs() < 1e-4, "{up:?}");
+    assert_eq!(t[0].len(), 1, "{t:?}");
+    assert!((t[0][0] - 334.2501).abs() < 1e-4, "{t:?}");
 }
 
 /// The upshift is read again where another guard cuts a step (`Model::cut_guards`): WMTC
@@ -4141,26 +4160,21 @@ fn a_stiff_riders_upshift_comes_where_its_reference_has_it() {
 /// cut the step inside it, and the upshift, found at the cut, fired there, 21 ms late.
 #[test]
 fn an_upshift_inside_a_step_that_another_guard_cuts_is_located_before_the_cut() {
-    let shift = |extra: &[&str]| {
-        let mut sets = vec![
-            "thermal.ambient_c=-24.04747064346677",
-            "load.driver_ki_per_m=9.358997550219463",
-            "sim.duration_s=338",
-        ];
-        sets.extend_from_slice(extra);
-        let r = run(&with_sets("wmtc_part2_config_b.toml", &sets));
-        let up = times_within(&r, EventKind::UpshiftStart, 337.5, 337.8);
-        let down = times_within(&r, EventKind::Downshift, 337.5, 337.8);
-        (up, down)
-    };
-    let (up, down) = shift(&[]);
-    let (up_ref, down_ref) = shift(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
-    assert_eq!((up.len(), down.len()), (1, 1), "{up:?} {down:?}");
-    assert_eq!((up_ref.len(), down_ref.len()), (1, 1));
-    assert!(
-        (up[0] - up_ref[0]).abs() < 1e-5 && (down[0] - down_ref[0]).abs() < 1e-5,
-        "upshift {up:?} vs {up_ref:?}, downshift {down:?} vs {down_ref:?}"
+    let sets = [
+        "thermal.ambient_c=-24.04747064346677",
+        "load.driver_ki_per_m=9.358997550219463",
+        "sim.duration_s=338",
+    ];
+    let kinds = [EventKind::UpshiftStart, EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part2_config_b.toml",
+        &sets,
+        &kinds,
+        (337.5, 337.8),
+        1e-5,
     );
+    let [up, down] = [&t[0], &t[1]];
+    assert_eq!((up.len(), down.len()), (1, 1), "{up:?} {down:?}");
     assert!((up[0] - 337.6405).abs() < 1e-4 && (down[0] - up[0] - 0.052).abs() < 1e-3);
 }
 
@@ -4172,31 +4186,22 @@ fn an_upshift_inside_a_step_that_another_guard_cuts_is_located_before_the_cut() 
 /// downshift 0.1 ms early.
 #[test]
 fn a_downshift_at_the_end_of_a_long_shift_step_comes_where_its_reference_has_it() {
-    let downshifts = |extra: &[&str]| {
-        let mut sets = vec![
-            "wear.specific_wear_mm3_per_j=0.732876405293969",
-            "clutch.spring_rate_n_per_mm=0",
-            "load.grade_deg=-2.2842592971935787",
-            "sim.duration_s=288",
-        ];
-        sets.extend_from_slice(extra);
-        let r = run(&with_sets("wmtc_part1_config_b.toml", &sets));
-        times_within(&r, EventKind::Downshift, 287.5, 288.0)
-    };
-    let (down, down_ref) = (
-        downshifts(&[]),
-        downshifts(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]),
+    let sets = [
+        "wear.specific_wear_mm3_per_j=0.732876405293969",
+        "clutch.spring_rate_n_per_mm=0",
+        "load.grade_deg=-2.2842592971935787",
+        "sim.duration_s=288",
+    ];
+    let kinds = [EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_b.toml",
+        &sets,
+        &kinds,
+        (287.5, 288.0),
+        1e-6,
     );
-    assert_eq!(
-        (down.len(), down_ref.len()),
-        (1, 1),
-        "{down:?} {down_ref:?}"
-    );
-    assert!(
-        (down[0] - down_ref[0]).abs() < 1e-6,
-        "{down:?} vs {down_ref:?}"
-    );
-    assert!((down[0] - 287.7513).abs() < 1e-4, "{down:?}");
+    assert_eq!(t[0].len(), 1, "{t:?}");
+    assert!((t[0][0] - 287.7513).abs() < 1e-4, "{t:?}");
 }
 
 /// The guards that a step's stages are read for (`Guard::reads_speeds_only`) read nothing but
