@@ -1197,13 +1197,16 @@ impl Run<'_> {
             y[st::OMEGA2] = w2;
             self.model.guard(ctx, PRECEDENCE[j], self.t, &y)
         };
+        // A dip of the guard at `k` in PRECEDENCE, seen first at the node `c`, in its place
+        // among STAGE_GUARDS.
         let mut dips: Option<StageDips> = None;
-        let mut mark = |n: usize, c: Option<f64>| {
-            if let Some(c) = c {
+        let mut mark = |k: usize, c: Option<f64>| {
+            if let (Some(c), Some(n)) = (c, STAGE_GUARDS.iter().position(|&j| j == k)) {
                 dips.get_or_insert([f64::INFINITY; STAGE_GUARDS.len()])[n] = c;
             }
         };
-        for (n, j) in SPEED_GUARDS.into_iter().enumerate() {
+        let armed = |k: usize| g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0;
+        for j in SPEED_GUARDS {
             if !(g0[j] > 0.0 && g0[j] <= reach.0 && g1[j] > 0.0 && g1[j] <= reach.1) {
                 continue;
             }
@@ -1213,31 +1216,22 @@ impl Run<'_> {
                 continue;
             }
             let at = |k: &State| guard_at(j, (k[st::THETA1], k[st::THETA2]));
-            mark(n, earliest_at_or_below_zero(nodes, stages, at));
+            mark(j, earliest_at_or_below_zero(nodes, stages, at));
         }
         // The trace miss reads |e| alone, and each stage's derivative carries e² (the squared
         // error's rate). It is armed (finite) only on a drive cycle.
-        let k = MISS;
-        if g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0 {
+        if armed(MISS) {
             let at = |k: &State| RiderGuard::miss(&self.model, ctx, k[st::SQUARED_ERROR].sqrt());
-            mark(
-                SPEED_GUARDS.len(),
-                earliest_at_or_below_zero(nodes, stages, at),
-            );
+            mark(MISS, earliest_at_or_below_zero(nodes, stages, at));
         }
         // The upshift reads the one-way clutch's torque from the dynamics, and each stage's
         // derivative gives it back (`Model::upshift_from_rates`).
-        let k = UPSHIFT;
-        if g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0 {
+        if armed(UPSHIFT) {
             let at = |k: &State| self.model.upshift_from_rates(k);
-            mark(
-                SPEED_GUARDS.len() + 1,
-                earliest_at_or_below_zero(nodes, stages, at),
-            );
+            mark(UPSHIFT, earliest_at_or_below_zero(nodes, stages, at));
         }
         // The rider's guards on its command and its feedforward read the commands the stages'
         // evaluations computed, each found by its stage's time.
-        let armed = |k: usize| g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0;
         if COMMAND_GUARDS.into_iter().any(armed) {
             let mut commands = [None; COMMANDS_KEPT];
             let times = nodes.iter().map(|&c| step.t0 + c * step.h);
@@ -1252,7 +1246,7 @@ impl Run<'_> {
             // its least value over the box of the stages' readings, at a corner, bounds its
             // values at the stages from below (a unit test holds them to it).
             let corners = Reading::corners(commands.iter().flatten());
-            for (n, k) in COMMAND_GUARDS.into_iter().enumerate() {
+            for k in COMMAND_GUARDS {
                 let Guard::Rider(guard) = PRECEDENCE[k] else {
                     continue;
                 };
@@ -1264,7 +1258,7 @@ impl Run<'_> {
                     .filter(|&(_, v)| v <= 0.0)
                     .map(|(c, _)| c)
                     .reduce(f64::min);
-                mark(SPEED_GUARDS.len() + 2 + n, dip);
+                mark(k, dip);
             }
         }
         dips
