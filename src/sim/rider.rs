@@ -11,7 +11,7 @@ use crate::units::m_s_to_km_h;
 
 /// The output speed below which the rider's reading of the current ratio fades to n1, rad/s
 /// (0.1 rad/s at the output: 2.4 cm/s at the wheel).
-const RATIO_REGULARISATION_RAD_S: f64 = 0.1;
+pub(super) const RATIO_REGULARISATION_RAD_S: f64 = 0.1;
 
 /// The rider's frozen sub-states: which pedal, whether the command saturates, which side of
 /// zero the feedforward is on, whether the vehicle is off the trace, and the hold at a stop.

@@ -4023,6 +4023,49 @@ fn the_upshift_read_from_a_states_rates_is_its_guard() {
     assert_eq!(checked, 1200);
 }
 
+/// The ratio the rider reads, (ω1 + n1·w0)/(ω_out + w0), read back from its feedforward
+/// (u_ff = F_ff·r_r/(ratio·T_motor)): clamped to [n2, n1] in first gear; while shifting not at
+/// n1 (the downshift's root), and with the clutch slipping forwards not at n2 either (past the
+/// lock-up's root) down to half of n2; slipping backwards still at n2 (docs/physics.md, Kinks
+/// at a guard's root).
+#[test]
+fn the_ratio_the_rider_reads_is_clamped_by_mode() {
+    use crate::sim::model::{Mode, Model};
+    use crate::sim::rider::RATIO_REGULARISATION_RAD_S as W0;
+    use crate::sim::state as st;
+    let s = scene("wmtc_part1_config_a.toml");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let g = &s.system.gearbox;
+    let (n1, n2) = (g.first_ratio, g.second_ratio);
+    let w_out = 40.0;
+    let read = |mode: Mode, w1: f64| {
+        let mut ctx = m.initial_ctx();
+        ctx.mode = mode;
+        ctx.rider.hold = false;
+        ctx.rider.ff_drive = true;
+        let mut y = m.initial_state();
+        (y[st::OMEGA1], y[st::OMEGA2]) = (w1, w_out * n2);
+        let r = m.rider(&ctx, 30.0, &y).expect("a cycle's rider");
+        let r_r = m.cycle().expect("cycle").scooter.rear_wheel_radius;
+        r.ff_force * r_r / (r.feedforward * r.motor_torque.expect("driving"))
+    };
+    let raw = |w1: f64| (w1 + n1 * W0) / (w_out + W0);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    let (above, below, far_below) = (1.02 * n1 * w_out, 0.98 * n2 * w_out, 0.3 * n2 * w_out);
+    for (mode, w1, want) in [
+        (Mode::First, above, n1),
+        (Mode::First, below, n2),
+        (Mode::Shift(1.0), above, raw(above)),
+        (Mode::Shift(1.0), below, raw(below)),
+        (Mode::Shift(1.0), far_below, 0.5 * n2),
+        (Mode::Shift(-1.0), above, raw(above)),
+        (Mode::Shift(-1.0), below, n2),
+    ] {
+        let got = read(mode, w1);
+        assert!(close(got, want), "{mode:?} at ω1 = {w1}: {got} vs {want}");
+    }
+}
+
 /// The rider's guards on its command and its feedforward (`COMMAND_GUARDS`) are each monotone
 /// in the command or in the feedforward force, so that the least of the four corners of a box
 /// of readings bounds them over the readings (what `Run::stage_dips` takes for granted):
