@@ -770,9 +770,10 @@ mod tests {
     }
 
     /// A step the caller cut short says nothing of stiffness (its last stage can sit within
-    /// rounding of its end): on the Prothero–Robinson problem (λ = 1000) a step cut to 1e-6
-    /// leaves the proposal of 0.1 as it was, where a step rejected below the caller's limit
-    /// holds the next to h·λ ≤ STIFF_STEP.
+    /// rounding of its end): on the Prothero–Robinson problem (λ = 1000) a step cut to 1e-3
+    /// (its estimate is λ, and would hold the next step to 0.004) leaves the proposal of 0.1 as
+    /// it was, where a step rejected below the caller's limit holds the next to h·λ ≤
+    /// STIFF_STEP.
     #[test]
     fn a_step_cut_short_leaves_the_stiffness_bound_alone() {
         const LAMBDA: f64 = 1000.0;
@@ -784,8 +785,8 @@ mod tests {
         };
         let (y, f0) = ([0.0], f(0.0, &[0.0]));
         let mut cut = Dop853::new(tol, 0.1);
-        let s = cut.step(&mut f, 0.0, &y, &f0, 1e-6).expect("step");
-        assert_eq!((s.h, cut.c.h), (1e-6, 0.1));
+        let s = cut.step(&mut f, 0.0, &y, &f0, 1e-3).expect("step");
+        assert_eq!((s.h, cut.c.h), (1e-3, 0.1));
         let mut retried = Dop853::new(tol, 0.1);
         let s = retried.step(&mut f, 0.0, &y, &f0, 0.09).expect("step");
         assert!(s.h < 0.09 && retried.c.rejected > 0, "{}", s.h);
