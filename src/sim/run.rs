@@ -295,13 +295,14 @@ impl SpeedBox {
     }
 }
 
-/// The earliest node (stages are not in node order) whose stage `at` reads at or below zero.
-fn earliest_at_or_below_zero(
+/// The earliest node (stages are not in node order) whose stage's item (its derivative, or
+/// the rider's reading at it) `at` reads at or below zero.
+fn earliest_at_or_below_zero<T>(
     nodes: &[f64],
-    stages: &[State],
-    mut at: impl FnMut(&State) -> f64,
+    items: &[T],
+    mut at: impl FnMut(&T) -> f64,
 ) -> Option<f64> {
-    (nodes.iter().zip(stages))
+    (nodes.iter().zip(items))
         .filter(|(_, k)| at(k) <= 0.0)
         .map(|(&c, _)| c)
         .reduce(f64::min)
@@ -1253,12 +1254,10 @@ impl Run<'_> {
                 if !armed(k) || corners.iter().all(|r| guard.of(&self.model, ctx, r) > 0.0) {
                     continue;
                 }
-                let dip = (nodes.iter().zip(&commands))
-                    .filter_map(|(&c, r)| r.map(|r| (c, guard.of(&self.model, ctx, &r))))
-                    .filter(|&(_, v)| v <= 0.0)
-                    .map(|(c, _)| c)
-                    .reduce(f64::min);
-                mark(k, dip);
+                let at = |r: &Option<Reading>| {
+                    r.map_or(f64::INFINITY, |r| guard.of(&self.model, ctx, &r))
+                };
+                mark(k, earliest_at_or_below_zero(nodes, &commands, at));
             }
         }
         dips

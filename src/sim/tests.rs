@@ -3883,21 +3883,26 @@ fn misses_within(r: &RunSummary, lo: f64, hi: f64) -> Vec<(EventKind, f64)> {
         .collect()
 }
 
+/// What `read` gives of a ride of `scene` with `sets`, and of its tight reference (the same
+/// with Verner's 9(8) pair at 1e-12).
+fn with_reference<T>(scene: &str, sets: &[&str], read: impl Fn(&RunSummary) -> T) -> (T, T) {
+    let ride = |extra: &[&str]| {
+        let all: Vec<&str> = sets.iter().chain(extra).copied().collect();
+        read(&run(&with_sets(scene, &all)))
+    };
+    (
+        ride(&[]),
+        ride(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]),
+    )
+}
+
 /// The ride's trace-miss events in [lo, hi] s and its tight reference's (Verner 9(8) at 1e-12)
 /// are the same kinds at the same times, to 1e-6 s; the ride's are returned.
 fn misses_as_the_reference(scene: &str, sets: &[&str], (lo, hi): (f64, f64)) -> Vec<f64> {
-    let runs = [
-        vec![],
-        vec!["sim.method=vern9", "sim.relative_tolerance=1e-12"],
-    ]
-    .map(|extra| {
-        let all: Vec<&str> = sets.iter().copied().chain(extra).collect();
-        misses_within(&run(&with_sets(scene, &all)), lo, hi)
-    });
-    let [ride, reference] = &runs;
+    let (ride, reference) = with_reference(scene, sets, |r| misses_within(r, lo, hi));
     let kinds = |m: &[(EventKind, f64)]| m.iter().map(|e| e.0).collect::<Vec<_>>();
-    assert_eq!(kinds(ride), kinds(reference), "{ride:?} vs {reference:?}");
-    for (a, b) in ride.iter().zip(reference) {
+    assert_eq!(kinds(&ride), kinds(&reference), "{ride:?} vs {reference:?}");
+    for (a, b) in ride.iter().zip(&reference) {
         assert!((a.1 - b.1).abs() < 1e-6, "{ride:?} vs {reference:?}");
     }
     ride.iter().map(|e| e.1).collect()
@@ -3913,16 +3918,10 @@ fn events_as_the_reference(
     (lo, hi): (f64, f64),
     tol: f64,
 ) -> Vec<Vec<f64>> {
-    let times = |extra: &[&str]| {
-        let all: Vec<&str> = sets.iter().chain(extra).copied().collect();
-        let r = run(&with_sets(scene, &all));
-        kinds
-            .iter()
-            .map(|&k| times_within(&r, k, lo, hi))
-            .collect::<Vec<_>>()
-    };
-    let ride = times(&[]);
-    let reference = times(&["sim.method=vern9", "sim.relative_tolerance=1e-12"]);
+    let (ride, reference) = with_reference(scene, sets, |r| {
+        let times = kinds.iter().map(|&k| times_within(r, k, lo, hi));
+        times.collect::<Vec<_>>()
+    });
     for ((kind, a), b) in kinds.iter().zip(&ride).zip(&reference) {
         assert_eq!(a.len(), b.len(), "{kind:?}: {a:?} vs {b:?}");
         let close = a.iter().zip(b).all(|(x, y)| (x - y).abs() < tol);
