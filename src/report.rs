@@ -46,6 +46,11 @@ pub struct RunReport {
     pub wear: Option<WearReport>,
     /// How the run shifted.
     pub shifts: ShiftsReport,
+    /// When the slip reversed with the shoes on the drum at their release speed, pressing with
+    /// next to nothing, so that what follows is set by rounding, not by the model
+    /// ([`RunReport::reversal_warning`]), s. Left out where there is none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reversals_at_release_s: Vec<f64>,
     /// What the text and Markdown say beyond the JSON.
     #[serde(skip)]
     pub extra: Extra,
@@ -609,6 +614,7 @@ impl RunReport {
                 &s.shifts,
                 sys.drive.speed_per_driven(sys.gearbox.second_ratio),
             ),
+            reversals_at_release_s: s.reversals_at_release.clone(),
             extra: Extra {
                 title: scenario.title(),
                 events: s.events.clone(),
@@ -638,6 +644,20 @@ impl RunReport {
                 sim::ENERGY_TOLERANCE
             )
         })
+    }
+
+    /// The warning when the slip reversed at the shoes' release speed, with the times.
+    pub fn reversal_warning(&self) -> Option<String> {
+        let t = &self.reversals_at_release_s;
+        let first = t.first()?;
+        let more = match t.len() {
+            1 => String::new(),
+            2 => format!(" (and once more, at {:.3} s)", t[1]),
+            n => format!(" (and {} times more, the last at {:.3} s)", n - 1, t[n - 1]),
+        };
+        Some(format!(
+            "the slip reversed at t = {first:.3} s{more} with the shoes on the drum at their release speed, pressing with next to nothing, and the drum now dragging the shaft they ride on: the model has no drag on the shafts, so whether the shoes pull it back up, and when, is set by rounding and the tolerance, not by the physics; the events after it are not reproducible (docs/physics.md, The shoes' release band)"
+        ))
     }
 
     /// The report as pretty JSON (`run --summary-json`).
@@ -681,7 +701,10 @@ impl RunReport {
             "energy: input {:.1} J, load {:.1} J, brake {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
             e.input, e.load, e.brake, e.kinetic_change, e.clutch_heat, e.residual
         );
-        if let Some(w) = self.energy_warning() {
+        for w in [self.energy_warning(), self.reversal_warning()]
+            .into_iter()
+            .flatten()
+        {
             t += &format!("\nwarning: {w}");
         }
         t += &format!("\n{}", self.event_lines(all_events));

@@ -439,7 +439,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         },
     };
     for (r, s) in runs.iter().zip(&summaries) {
-        if let Some(w) = RunReport::new(&r.scenario, s).energy_warning() {
+        let report = RunReport::new(&r.scenario, s);
+        for w in [report.energy_warning(), report.reversal_warning()]
+            .into_iter()
+            .flatten()
+        {
             eprintln!("warning: {}: {w}", r.label);
         }
     }

@@ -16,9 +16,42 @@ use crate::units::{m_s_to_km_h, rad_s_to_rpm};
 /// choosing, seconds early. Below the release speed the shoes carry no torque either way.
 pub const RELEASE_BAND: f64 = 1e-7;
 
+/// How close above their release speed (a share of it) the shoes on the drum press with so
+/// little that a slip reversing there, whose torque speeds up the carrier's shaft, leaves what
+/// follows unresolved ([`Model::reverses_at_release`]).
+pub const RELEASE_UNRESOLVED: f64 = 1e-4;
+
 /// Speeds that differ by less than this share of the larger are the same (a located lock-up or
 /// downshift equalises them; more would lose energy).
 const SPEED_MATCH: f64 = 1e-9;
+
+impl Model<'_> {
+    /// Whether a slip that has just reversed into `ctx`'s direction at `y` does so unresolved.
+    /// An input that coasts with the motor off, the shoes on the drum, nears their release
+    /// speed exponentially and for ever (their torque vanishes there), and at a reversal
+    /// whose torque speeds up the carrier's shaft (the drum overrunning the input in A, the
+    /// input the driven shaft in B), the shoes' pressure grows back from what was left of that
+    /// approach, exponentially again. Within [`RELEASE_UNRESOLVED`] of the release speed what
+    /// was left is below what the integrator resolves (a relative error of 5e-10 in the speed
+    /// is 5e-6 of a 1e-4 gap; at 5 /s, 1e-6 s of the time it grows back in), and near the
+    /// speed's rounding: whether the shoes pull the carrier's shaft back up, and when, is set
+    /// by rounding and the tolerance, not by the model, which has no drag on the shafts to
+    /// decide it. WMTC part 1 in A on a 5.4° descent locks up at 93.3 s in its 1e-12 reference
+    /// and never at the default tolerance, where the speed had come within the release band.
+    pub(super) fn reverses_at_release(&self, ctx: &Ctx, y: &State) -> bool {
+        let Mode::Shift(s) = ctx.mode else {
+            return false;
+        };
+        let speeds_up_the_carrier = match self.sys.config {
+            crate::physics::Configuration::A => s < 0.0,
+            crate::physics::Configuration::B => s > 0.0,
+        };
+        let release = self.sys.clutch.release_speed();
+        ctx.on_drum
+            && speeds_up_the_carrier
+            && self.carrier_speed(y) <= release * (1.0 + RELEASE_UNRESOLVED)
+    }
+}
 
 /// The drivetrain's guards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,10 +126,8 @@ impl DrivetrainGuard {
                 _ => f64::INFINITY,
             },
             DrivetrainGuard::Downshift => m.sys.gearbox.overrun(w1, w2),
-            DrivetrainGuard::BreakAway => {
-                let d = memo.dynamics(m, ctx, t, y);
-                m.static_capacity(ctx, y, sign(d.tau_req)) - d.tau_req.abs()
-            }
+            // Read in second gear: the clutch holds while T_s − |τ_req| is positive.
+            DrivetrainGuard::BreakAway => m.dynamics_guard(ctx, y, &memo.dynamics(m, ctx, t, y)),
             DrivetrainGuard::Stop => match ctx.mode {
                 Mode::Shift(_) => w1.min(w2),
                 Mode::Held => w2,
@@ -104,10 +135,7 @@ impl DrivetrainGuard {
                 _ => w1,
             },
             // Held while the net torque on shaft 1, T_in − τ_c, would turn it backwards.
-            DrivetrainGuard::Unhold => {
-                let d = memo.dynamics(m, ctx, t, y);
-                d.tau_c - d.t_in
-            }
+            DrivetrainGuard::Unhold => m.dynamics_guard(ctx, y, &memo.dynamics(m, ctx, t, y)),
             // At rest while the first-gear acceleration would be backwards, with the road load
             // and the brake against a forward start.
             DrivetrainGuard::Start => {

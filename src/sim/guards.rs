@@ -97,6 +97,26 @@ pub(super) const UPSHIFT: usize = {
     k
 };
 
+/// The places in [`PRECEDENCE`] of the guards that read the dynamics of their mode, the
+/// break-away (second gear) and the unhold (held): each stage's evaluation computed them
+/// ([`Model::dynamics_guard`]), and `Run::stage_dips` reads them from it.
+pub(super) const DYNAMICS_GUARDS: [usize; 2] = {
+    let (mut k, mut out, mut found) = (0, [0; 2], 0);
+    while k < PRECEDENCE.len() {
+        match PRECEDENCE[k] {
+            Guard::Drivetrain(DrivetrainGuard::BreakAway) => (out[0], found) = (k, found + 1),
+            Guard::Drivetrain(DrivetrainGuard::Unhold) => (out[1], found) = (k, found + 1),
+            _ => {}
+        }
+        k += 1;
+    }
+    assert!(
+        found == 2,
+        "DYNAMICS_GUARDS lists the break-away and the unhold"
+    );
+    out
+};
+
 /// The places in [`PRECEDENCE`] of the rider's guards on its command and its feedforward
 /// (every rider guard but the trace miss): each stage's evaluation computed the command, and
 /// `Run::stage_dips` reads them from it.
@@ -119,8 +139,8 @@ pub(super) const COMMAND_GUARDS: [usize; 5] = {
 
 /// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`], [`UPSHIFT`]
 /// and [`COMMAND_GUARDS`].
-pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len()] = {
-    let mut out = [0; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len()];
+pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len() + 2] = {
+    let mut out = [0; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len() + 2];
     let mut k = 0;
     while k < SPEED_GUARDS.len() {
         out[k] = SPEED_GUARDS[k];
@@ -133,6 +153,8 @@ pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.l
         out[k + 2 + n] = COMMAND_GUARDS[n];
         n += 1;
     }
+    out[k + 2 + n] = DYNAMICS_GUARDS[0];
+    out[k + 3 + n] = DYNAMICS_GUARDS[1];
     out
 };
 
@@ -294,13 +316,19 @@ impl Model<'_> {
     /// the rider and the dynamics evaluated once: the rider's, whose sub-states every
     /// transition re-derives from the command's value ([`Model::derive_rider`]), so a crossing
     /// of one missed inside a step would be taken there without its event, the trace miss,
-    /// and the upshift, which would fire at the cut, late.
+    /// and the guards that read the dynamics (the upshift, the break-away, the unhold), which
+    /// would fire at the cut, late.
     pub fn cut_guards(&self, ctx: &Ctx, t: f64, y: &State, out: &mut GuardValues) {
         let mut memo = Memo::default();
         for (v, guard) in out.iter_mut().zip(PRECEDENCE) {
             let read = matches!(
                 guard,
-                Guard::Rider(_) | Guard::Drivetrain(DrivetrainGuard::Upshift)
+                Guard::Rider(_)
+                    | Guard::Drivetrain(
+                        DrivetrainGuard::Upshift
+                            | DrivetrainGuard::BreakAway
+                            | DrivetrainGuard::Unhold
+                    )
             );
             *v = if read && guard.active(self, ctx) {
                 guard.value(self, ctx, t, y, &mut memo)

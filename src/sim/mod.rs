@@ -589,6 +589,11 @@ pub struct RunSummary {
     pub wear: Option<WearSummary>,
     /// How the run shifted: durations and the driven shaft's acceleration steps.
     pub shifts: ShiftSummary,
+    /// The times at which the slip reversed with the shoes on the drum at their release speed,
+    /// pressing with next to nothing, and the new slip's torque speeding up the carrier's
+    /// shaft, s: what follows each is set by rounding, not by the model (docs/physics.md, The
+    /// shoes' release band). Empty in a run that can be trusted on this count.
+    pub reversals_at_release: Vec<f64>,
 }
 
 /// Where the clutch's slip heat went. SI units, temperatures in K.

@@ -26,6 +26,16 @@ pub(super) enum Mode {
     Second,
 }
 
+/// What one evaluation of the right-hand side hands to its `note` ([`Model::rhs_noting`]), for
+/// the guards read at a step's inside stages (`Run::stage_dips`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Noted {
+    /// What the rider's guards read of its command.
+    pub rider: super::rider::Reading,
+    /// The value of the guard of the mode that reads the dynamics ([`Model::dynamics_guard`]).
+    pub dynamics_guard: f64,
+}
+
 impl Mode {
     /// The slip direction the clutch acts in: frozen in a shift, forward in first gear, the
     /// direction of the required torque when stuck or at rest.
@@ -315,6 +325,18 @@ impl<'a> Model<'a> {
         })
     }
 
+    /// The value of the guard of `ctx`'s mode that reads the dynamics `d` at `y`: in second
+    /// gear the break-away's, T_s − |τ_req| (the clutch holds while it is positive); held, the
+    /// unhold's, τ_c − T_in (held while the net torque on shaft 1 would turn it backwards);
+    /// +∞ in the other modes.
+    pub(super) fn dynamics_guard(&self, ctx: &Ctx, y: &State, d: &Dynamics) -> f64 {
+        match ctx.mode {
+            Mode::Second => self.static_capacity(ctx, y, sign(d.tau_req)) - d.tau_req.abs(),
+            Mode::Held => d.tau_c - d.t_in,
+            _ => f64::INFINITY,
+        }
+    }
+
     pub fn dynamics(&self, ctx: &Ctx, t: f64, y: &State) -> Dynamics {
         let r = self.rider(ctx, t, y);
         self.dynamics_with(ctx, t, y, r.as_ref())
@@ -370,20 +392,18 @@ impl<'a> Model<'a> {
         self.rhs_noting(ctx, t, y, |_| {})
     }
 
-    /// [`Model::rhs`], handing the rider's command it computed on the way (a drive cycle's
-    /// only) to `note`: what a step's inside stages are read for by the rider's guards.
-    pub fn rhs_noting(
-        &self,
-        ctx: &Ctx,
-        t: f64,
-        y: &State,
-        note: impl FnOnce(&super::rider::RiderOut),
-    ) -> State {
+    /// [`Model::rhs`], handing what the guards read of the rider's command and of the
+    /// dynamics it computed on the way (a drive cycle's only) to `note`: what a step's inside
+    /// stages are read for.
+    pub fn rhs_noting(&self, ctx: &Ctx, t: f64, y: &State, note: impl FnOnce(Noted)) -> State {
         let rider = self.rider(ctx, t, y);
-        if let Some(r) = &rider {
-            note(r);
-        }
         let d = self.dynamics_with(ctx, t, y, rider.as_ref());
+        if let Some(r) = &rider {
+            note(Noted {
+                rider: r.reading(),
+                dynamics_guard: self.dynamics_guard(ctx, y, &d),
+            });
+        }
         let n2 = self.sys.gearbox.second_ratio;
         let (w1, w2) = (y[st::OMEGA1], y[st::OMEGA2]);
         let heat = d.tau_c * (w1 - w2);

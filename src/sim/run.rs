@@ -3,12 +3,12 @@
 
 use super::frames::FrameSampler;
 use super::guards::{
-    COMMAND_GUARDS, Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS,
-    UPSHIFT,
+    COMMAND_GUARDS, DYNAMICS_GUARDS, Guard, GuardValues, MAX_SETTLE, MISS, PRECEDENCE,
+    SPEED_GUARDS, STAGE_GUARDS, UPSHIFT,
 };
 use super::integrator::{self, Step, Stepper, locate_root_traced};
-use super::model::{Ctx, Mode, Model, sign};
-use super::rider::{Reading, RiderGuard, RiderOut};
+use super::model::{Ctx, Mode, Model, Noted, sign};
+use super::rider::{Reading, RiderGuard};
 use super::shifts::ShiftTracker;
 use super::state::{self as st, State};
 use super::{
@@ -79,6 +79,7 @@ pub fn simulate(
         max_error: 0.0,
         peaks,
         interface_below_lining: 0.0,
+        reversals_at_release: Vec::new(),
         shift_heat_from: None,
         shifts: ShiftTracker::default(),
         lap_ends: Vec::new(),
@@ -312,13 +313,13 @@ fn earliest_at_or_below_zero<T>(
 /// zero (+∞ where none was): [`Run::stage_dips`].
 type StageDips = [f64; STAGE_GUARDS.len()];
 
-/// What the rider's guards read ([`Reading`]) at the latest right-hand-side evaluations, by
-/// time: those of a step's inside stages are among them (its last attempt's evaluations are
-/// the latest, in the stages' order), and [`Run::stage_dips`] reads the rider's guards from
-/// them at no evaluation.
+/// What the guards read of the rider's command and of the dynamics ([`Noted`]) at the latest
+/// right-hand-side evaluations, by time: those of a step's inside stages are among them (its
+/// last attempt's evaluations are the latest, in the stages' order), and [`Run::stage_dips`]
+/// reads the rider's guards and those of the dynamics from them at no evaluation.
 struct Commands {
-    /// (t, reading); t is NaN where nothing is kept yet (NaN equals no time).
-    at: [(f64, Reading); COMMANDS_KEPT],
+    /// (t, what was noted); t is NaN where nothing is kept yet (NaN equals no time).
+    at: [(f64, Noted); COMMANDS_KEPT],
     next: usize,
 }
 
@@ -328,10 +329,13 @@ const COMMANDS_KEPT: usize = 32;
 
 impl Commands {
     fn new() -> Self {
-        let empty = Reading {
-            unsaturated: f64::NAN,
-            ff_force: f64::NAN,
-            error: f64::NAN,
+        let empty = Noted {
+            rider: Reading {
+                unsaturated: f64::NAN,
+                ff_force: f64::NAN,
+                error: f64::NAN,
+            },
+            dynamics_guard: f64::NAN,
         };
         Commands {
             at: [(f64::NAN, empty); COMMANDS_KEPT],
@@ -339,8 +343,8 @@ impl Commands {
         }
     }
 
-    fn note(&mut self, t: f64, r: &RiderOut) {
-        self.at[self.next] = (t, r.reading());
+    fn note(&mut self, t: f64, noted: Noted) {
+        self.at[self.next] = (t, noted);
         self.next = (self.next + 1) % COMMANDS_KEPT;
     }
 
@@ -354,7 +358,7 @@ impl Commands {
 
     /// The readings at the times `times`, in the order evaluated: each is looked for right
     /// after the one before it first, then among all.
-    fn read(&self, times: impl Iterator<Item = f64>, out: &mut [Option<Reading>]) {
+    fn read(&self, times: impl Iterator<Item = f64>, out: &mut [Option<Noted>]) {
         let mut last: Option<usize> = None;
         for (o, t) in out.iter_mut().zip(times) {
             let next = last.map(|p| (p + 1) % COMMANDS_KEPT);
@@ -553,6 +557,9 @@ struct Run<'a> {
     peaks: (f64, f64, f64),
     /// The most the lining's node ran above the friction interface while slipping, K.
     interface_below_lining: f64,
+    /// When the slip reversed unresolved at the shoes' release speed
+    /// ([`Model::reverses_at_release`]), s.
+    reversals_at_release: Vec<f64>,
     /// The clutch heat at the last upshift start, J.
     shift_heat_from: Option<f64>,
     /// The shifts' durations and acceleration steps so far.
@@ -719,6 +726,7 @@ impl Run<'_> {
             thermal,
             wear,
             shifts: self.shifts.finish(),
+            reversals_at_release: self.reversals_at_release,
         }
     }
 
@@ -1231,22 +1239,25 @@ impl Run<'_> {
             let at = |k: &State| self.model.upshift_from_rates(k);
             mark(UPSHIFT, earliest_at_or_below_zero(nodes, stages, at));
         }
-        // The rider's guards on its command and its feedforward read the commands the stages'
-        // evaluations computed, each found by its stage's time.
-        if COMMAND_GUARDS.into_iter().any(armed) {
-            let mut commands = [None; COMMANDS_KEPT];
+        // The rider's guards on its command and its feedforward, and the guards of the
+        // dynamics, read what the stages' evaluations computed, each found by its stage's time.
+        // The dynamics are noted only with the rider's command, on a drive cycle.
+        let noting = self.model.cycle().is_some();
+        let dynamics = DYNAMICS_GUARDS.into_iter().filter(|&k| noting && armed(k));
+        if COMMAND_GUARDS.into_iter().any(armed) || dynamics.clone().next().is_some() {
+            let mut noted = [None; COMMANDS_KEPT];
             let times = nodes.iter().map(|&c| step.t0 + c * step.h);
-            lp.commands.read(times, &mut commands);
+            lp.commands.read(times, &mut noted);
             // Every evaluation of a ride notes its reading, the stages' last: none is missing.
             debug_assert!(
-                commands[..nodes.len()].iter().all(Option::is_some),
+                noted[..nodes.len()].iter().all(Option::is_some),
                 "a stage's reading is not kept at t = {}",
                 step.t0
             );
-            // Each of these guards is monotone in the command or in the feedforward force, so
-            // its least value over the box of the stages' readings, at a corner, bounds its
-            // values at the stages from below (a unit test holds them to it).
-            let corners = Reading::corners(commands.iter().flatten());
+            // Each of the rider's guards is monotone in the command or in the feedforward
+            // force, so its least value over the box of the stages' readings, at a corner,
+            // bounds its values at the stages from below (a unit test holds them to it).
+            let corners = Reading::corners(noted.iter().flatten().map(|n| &n.rider));
             for k in COMMAND_GUARDS {
                 let Guard::Rider(guard) = PRECEDENCE[k] else {
                     continue;
@@ -1254,10 +1265,15 @@ impl Run<'_> {
                 if !armed(k) || corners.iter().all(|r| guard.of(&self.model, ctx, r) > 0.0) {
                     continue;
                 }
-                let at = |r: &Option<Reading>| {
-                    r.map_or(f64::INFINITY, |r| guard.of(&self.model, ctx, &r))
+                let at = |n: &Option<Noted>| {
+                    n.map_or(f64::INFINITY, |n| guard.of(&self.model, ctx, &n.rider))
                 };
-                mark(k, earliest_at_or_below_zero(nodes, &commands, at));
+                mark(k, earliest_at_or_below_zero(nodes, &noted, at));
+            }
+            // The guard of the dynamics armed in this mode (one at most) is the value noted.
+            for k in dynamics {
+                let at = |n: &Option<Noted>| n.map_or(f64::INFINITY, |n| n.dynamics_guard);
+                mark(k, earliest_at_or_below_zero(nodes, &noted, at));
             }
         }
         dips
@@ -1460,6 +1476,11 @@ impl Run<'_> {
         let tr = self.model.transition(before, self.t, self.y, guard);
         self.ctx = tr.ctx;
         self.y = tr.y;
+        let reversed =
+            matches!((before.mode, self.ctx.mode), (Mode::Shift(a), Mode::Shift(b)) if a != b);
+        if reversed && self.model.reverses_at_release(&self.ctx, &self.y) {
+            self.reversals_at_release.push(self.t);
+        }
         let mut stop = tr.stop;
         if let Some((kind, detail)) = tr.event {
             if ShiftTracker::wants(kind) {
@@ -1842,29 +1863,25 @@ mod tests {
     /// out once the ring has come round.
     #[test]
     fn the_readings_kept_are_found_by_their_time() {
-        let r = |u: f64| RiderOut {
-            trace_speed: 0.0,
-            speed: 0.0,
-            error: 0.0,
-            ff_force: 0.0,
-            feedforward: 0.0,
-            unsaturated: u,
-            command: u,
-            road_torque: 0.0,
-            backward: false,
-            motor_torque: None,
+        let r = |u: f64| Noted {
+            rider: Reading {
+                unsaturated: u,
+                ff_force: 0.0,
+                error: 0.0,
+            },
+            dynamics_guard: -u,
         };
         let u = |kept: &Commands, times: &[f64]| {
             let mut out = [None; 4];
             kept.read(times.iter().copied(), &mut out);
-            out.map(|r| r.map(|r| r.unsaturated))
+            out.map(|r| r.map(|r| r.rider.unsaturated))
         };
         let mut kept = Commands::new();
         assert_eq!(u(&kept, &[0.0]), [None; 4]);
-        kept.note(1.0, &r(0.1));
-        kept.note(2.0, &r(0.2));
-        kept.note(1.0, &r(0.3));
-        kept.note(3.0, &r(0.4));
+        kept.note(1.0, r(0.1));
+        kept.note(2.0, r(0.2));
+        kept.note(1.0, r(0.3));
+        kept.note(3.0, r(0.4));
         assert_eq!(u(&kept, &[1.0]), [Some(0.3), None, None, None]);
         assert_eq!(u(&kept, &[1.0, 3.0]), [Some(0.3), Some(0.4), None, None]);
         assert_eq!(
@@ -1872,7 +1889,7 @@ mod tests {
             [Some(0.4), Some(0.2), None, Some(0.3)]
         );
         for k in 0..COMMANDS_KEPT - 2 {
-            kept.note(10.0 + k as f64, &r(0.0));
+            kept.note(10.0 + k as f64, r(0.0));
         }
         // 2.0 was the second of COMMANDS_KEPT + 2 notes: gone; the third (1.0, 0.3) is the
         // oldest.

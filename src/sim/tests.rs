@@ -4220,6 +4220,31 @@ fn an_upshift_inside_a_step_that_another_guard_cuts_is_located_before_the_cut() 
     assert!((up[0] - 337.6405).abs() < 1e-4 && (down[0] - up[0] - 0.052).abs() < 1e-3);
 }
 
+/// The break-away is read at a step's stages, from the dynamics their evaluations computed
+/// (`Model::dynamics_guard`). WMTC part 2 in B with a 1.07 N·m wheel brake, locked in second
+/// gear, asks |τ_req| past the static capacity from 332.538 s for 0.14 s (by up to 0.03 N·m),
+/// and breaks away there, then downshifts at 332.837 s; its tight reference, read only at the
+/// steps' ends, stepped over the dip and stayed locked (random overrides against their
+/// references, 2026-12-25).
+#[test]
+fn a_break_away_inside_a_step_is_seen() {
+    let sets = [
+        "load.brake_max_torque_nm=1.072159280520241",
+        "sim.duration_s=333",
+    ];
+    let kinds = [EventKind::BreakAway, EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part2_config_b.toml",
+        &sets,
+        &kinds,
+        (332.0, 333.0),
+        1e-6,
+    );
+    let [away, down] = [&t[0], &t[1]];
+    assert_eq!((away.len(), down.len()), (1, 1), "{away:?} {down:?}");
+    assert!((away[0] - 332.5380).abs() < 1e-4 && (down[0] - 332.8367).abs() < 1e-4);
+}
+
 /// While shifting, the rider's reading of the current ratio is not clamped at n1: it reaches n1
 /// where the one-way clutch's overrun returns to zero, the downshift's root, and a clamp there
 /// put a kink into the stages past the root, which read it into the dense output before it.
@@ -4330,6 +4355,82 @@ fn the_speed_guards_read_the_speeds_alone_within_their_slope_and_concave() {
                     }
                 }
             }
+        }
+    }
+}
+
+/// An input that coasts with the motor off, the shoes on the drum, nears their release speed
+/// exponentially (their torque vanishes there); on a 5.4° descent under 8.6 m/s² the drum
+/// then overruns it at 88.07 s, a slip reversal whose torque speeds up the input (A). The
+/// shoes' pressure grows back from what rounding left of the approach: the 1e-12 reference
+/// locks up at 93.3 s, the default ride never (its speed had come inside the release band).
+/// Both say so (`Model::reverses_at_release`), at the same instant; the shipped ride, on the
+/// level, never reverses there.
+#[test]
+fn a_slip_that_reverses_at_the_release_speed_is_said_unresolved() {
+    let sets = [
+        "load.gravity_m_s2=8.595989905342632",
+        "load.grade_deg=-5.394983443110782",
+        "sim.duration_s=90",
+    ];
+    let (ride, reference) = with_reference("wmtc_part1_config_a.toml", &sets, |r| {
+        r.reversals_at_release.clone()
+    });
+    assert_eq!(
+        (ride.len(), reference.len()),
+        (1, 1),
+        "{ride:?} {reference:?}"
+    );
+    assert!((ride[0] - 88.0685).abs() < 1e-3, "{ride:?}");
+    assert!(
+        (ride[0] - reference[0]).abs() < 1e-6,
+        "{ride:?} {reference:?}"
+    );
+    let level = run(&with_sets(
+        "wmtc_part1_config_a.toml",
+        &["sim.duration_s=90"],
+    ));
+    assert!(level.reversals_at_release.is_empty(), "the shipped ride");
+}
+
+/// Which reversals are unresolved, by hand: the shoes on the drum within 1e-4 of the release
+/// speed ω_r (their carrier the input in A, the driven shaft in B), and the new slip's torque
+/// speeding up the carrier's shaft (slip −1 in A: the drum ahead of the input; +1 in B: the
+/// input ahead of the driven shaft); not off the drum, not 2e-4 above ω_r, not outside a shift.
+#[test]
+fn the_unresolved_reversals_are_those_at_the_release_speed_that_speed_up_the_carrier() {
+    use super::model::{Ctx, Mode, Model};
+    use super::state::{OMEGA1, OMEGA2};
+    for (name, carrier, up) in [
+        ("paper_config_a.toml", OMEGA1, -1.0),
+        ("paper_config_b.toml", OMEGA2, 1.0),
+    ] {
+        let s = scene(name);
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        let w_r = s.system.clutch.release_speed();
+        let said = |mode: Mode, on_drum: bool, share: f64| {
+            let ctx = Ctx {
+                mode,
+                on_drum,
+                ..m.initial_ctx()
+            };
+            let mut y = m.initial_state();
+            // The other shaft 10 % off the carrier, on the side of the slip.
+            y[carrier] = w_r * (1.0 + share);
+            y[OMEGA1 + OMEGA2 - carrier] = y[carrier] * (1.0 - 0.1 * up);
+            m.reverses_at_release(&ctx, &y)
+        };
+        for share in [-1e-7, 0.0, 0.5e-4, 0.99e-4] {
+            assert!(said(Mode::Shift(up), true, share), "{name}: {share}");
+        }
+        assert!(!said(Mode::Shift(up), true, 2e-4), "{name}: 2e-4 above");
+        assert!(
+            !said(Mode::Shift(-up), true, 0.0),
+            "{name}: slowing the carrier"
+        );
+        assert!(!said(Mode::Shift(up), false, 0.0), "{name}: off the drum");
+        for mode in [Mode::First, Mode::Second, Mode::Held, Mode::Rest] {
+            assert!(!said(mode, true, 0.0), "{name}: {mode:?}");
         }
     }
 }

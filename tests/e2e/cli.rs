@@ -794,3 +794,42 @@ fn a_trace_no_rider_can_follow_is_warned_about() {
         text(&out)
     );
 }
+
+/// A ride whose slip reverses at the shoes' release speed (a 5.4° descent under 8.6 m/s²:
+/// the drum overruns an input coasting there at 88.07 s) says that what follows is set by
+/// rounding: a warning on stderr naming the time and the docs, the times in `--summary-json`
+/// as `reversals_at_release_s`, exit 0; the shipped ride's JSON has no such key.
+#[test]
+fn a_reversal_at_the_release_speed_is_said() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = scene("wmtc_part1_config_a.toml");
+    let ride = |sets: &[&str]| {
+        let mut args = vec!["run", &path, "-q", "--summary-json", "-"];
+        for s in sets.iter().chain(&["sim.duration_s=90"]) {
+            args.extend(["--set", s]);
+        }
+        let out = clutchsim(dir.path(), &args);
+        assert!(out.status.success(), "{:?}", text(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        (v, text(&out).1)
+    };
+    let (v, err) = ride(&[
+        "load.gravity_m_s2=8.595989905342632",
+        "load.grade_deg=-5.394983443110782",
+    ]);
+    let t: Vec<f64> = v["reversals_at_release_s"]
+        .as_array()
+        .expect("reversals_at_release_s")
+        .iter()
+        .map(|t| t.as_f64().expect("a time"))
+        .collect();
+    assert!(t.len() == 1 && (t[0] - 88.0685).abs() < 1e-3, "{t:?}");
+    assert!(
+        err.contains("warning: wmtc_part1_config_a: the slip reversed at t = 88.06")
+            && err.contains("not reproducible (docs/physics.md, The shoes' release band)"),
+        "{err}"
+    );
+    let (level, err) = ride(&[]);
+    assert!(level.get("reversals_at_release_s").is_none(), "{level}");
+    assert!(!err.contains("reversed"), "{err}");
+}
