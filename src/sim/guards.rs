@@ -137,8 +137,8 @@ pub(super) const COMMAND_GUARDS: [usize; 5] = {
     out
 };
 
-/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`], [`UPSHIFT`]
-/// and [`COMMAND_GUARDS`].
+/// The guards read at a step's inside stages: [`SPEED_GUARDS`], then [`MISS`], [`UPSHIFT`],
+/// [`COMMAND_GUARDS`] and [`DYNAMICS_GUARDS`].
 pub(super) const STAGE_GUARDS: [usize; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len() + 2] = {
     let mut out = [0; SPEED_GUARDS.len() + 2 + COMMAND_GUARDS.len() + 2];
     let mut k = 0;

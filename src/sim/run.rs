@@ -1171,15 +1171,16 @@ impl Run<'_> {
     }
 
     /// Where a guard of [`STAGE_GUARDS`] (one that reads only the shaft speeds, the trace miss,
-    /// the upshift, the rider's command and feedforward), above zero at both ends of the step
+    /// the upshift, the rider's command and feedforward, on a drive cycle the break-away and
+    /// the unhold), above zero at both ends of the step
     /// just taken (`lp.g0`, `g1`), is at or below zero at one of its inside stages: the
     /// earliest such stage's node, by guard in [`STAGE_GUARDS`] order (+∞ for the others). A
     /// guard can dip through zero and back within one step, which its ends do not show: a
     /// slip that touches zero between two slipping ends (a rider with 23 times the default
     /// gain locked up 10 s late, WMTC part 1 in A, random overrides), the motor's speed below
     /// a table point and back, a brake let go for 70 ms. The stages' derivatives carry the
-    /// speeds there (θ̇ = ω), and their evaluations computed the rider's command
-    /// ([`Commands`]), so the look costs no evaluation; a stage's state is only an
+    /// speeds there (θ̇ = ω), and their evaluations computed the rider's command and the
+    /// dynamics ([`Commands`]), so the look costs no evaluation; a stage's state is only an
     /// approximation, and [`Run::first_crossing`] reads the dense output at the node before
     /// it takes the dip.
     fn stage_dips(
