@@ -325,19 +325,25 @@ pub(super) fn first_try(proposed: f64, h_limit: f64) -> f64 {
     }
 }
 
-/// y + h·Σ c·k.
+/// y + h·Σ c·k, each component's sum in the terms' order (term by term over whole arrays,
+/// which the compiler vectorises; `array::from_fn` over the components, the same sums, was a
+/// tenth of a drive cycle's instructions).
 pub(super) fn axpy<const N: usize, const K: usize>(
     y: &[f64; N],
     h: f64,
     terms: [(f64, &[f64; N]); K],
 ) -> [f64; N] {
-    std::array::from_fn(|i| {
-        let mut acc = 0.0;
-        for (c, k) in &terms {
-            acc += c * k[i];
+    let mut acc = [0.0; N];
+    for (c, k) in &terms {
+        for (a, k) in acc.iter_mut().zip(k.iter()) {
+            *a += c * k;
         }
-        y[i] + h * acc
-    })
+    }
+    let mut out = *y;
+    for (o, a) in out.iter_mut().zip(acc) {
+        *o += h * a;
+    }
+    out
 }
 
 impl<const N: usize> Dopri5<N> {
