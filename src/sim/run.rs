@@ -872,6 +872,20 @@ impl Run<'_> {
         Ok(stop.unwrap_or(StopReason::TimeLimit))
     }
 
+    /// The step limit: attempts, not only accepted steps (as Hairer's nmax), past
+    /// `max_steps` are a runaway: a broken error estimate that rejects nearly every try, or
+    /// a step refused again and again for a reversal it hides (a retry that does not shrink).
+    fn within_step_limit(&self, lp: &mut Loop) -> Result<(), SimError> {
+        let attempts = self.steps + lp.stepper.control().rejected;
+        if attempts > self.opts.max_steps {
+            return Err(SimError::StepLimit {
+                t: self.t,
+                steps: attempts,
+            });
+        }
+        Ok(())
+    }
+
     /// One accepted step towards `t_end`, cut at the first guard crossing in it (whose
     /// transition then fires); a rest at ambient is skipped to `t_end` at once.
     fn take_step(
@@ -930,20 +944,12 @@ impl Run<'_> {
         let crosses = g1s.iter().any(|g| *g <= 0.0);
         if !crosses && hides_a_reversal(q0, q1, step.h) {
             lp.stepper.control().refuse_last(0.5 * step.h);
+            self.within_step_limit(lp)?;
             return Ok(None);
         }
         let dips = self.stage_dips(&ctx, lp, (&g1s, &step));
         self.steps += 1;
-        // Attempts, not only accepted steps (as Hairer's nmax): a broken error estimate that
-        // rejects nearly every try is a runaway too.
-        let attempts = self.steps + lp.stepper.control().rejected;
-        if attempts > self.opts.max_steps {
-            return Err(SimError::StepLimit {
-                t: self.t,
-                steps: attempts,
-            }
-            .into());
-        }
+        self.within_step_limit(lp)?;
         // A thermal node that turns from warming to cooling within the step peaks inside it;
         // so may the friction interface, above the peaks so far.
         let heat = self.model.heat.is_some();
@@ -995,6 +1001,7 @@ impl Run<'_> {
                     lp.root_trace.clear();
                     self.steps -= 1;
                     lp.stepper.control().refuse_last(0.5 * (t_root - step.t0));
+                    self.within_step_limit(lp)?;
                     return Ok(None);
                 }
                 Some(cut)

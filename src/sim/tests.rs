@@ -3568,9 +3568,10 @@ fn a_feedforward_beyond_the_brake_at_full_throttle_does_not_chatter() {
 /// (seed 29) put a 50 times heavier drum and 1.7 g under WMTC part 2, and at 163.49 s a step
 /// whose slip went through zero and back was cut at another guard's root. The cut step had
 /// less clutch heat than it started with, and the run stopped on the invariant ("its slip
-/// direction is not the slip's"). It is retried at half the cut like a step with no crossing,
-/// and the lock-up is found at 163.29 s. The refused step is not counted: the run's steps are
-/// the solver trace's accepted attempts, and the trace shows the refusal as a rejection.
+/// direction is not the slip's"); it was then retried at half the cut. Since the speed
+/// guards are read at the stages the lock-up's dip is seen first, and the step is cut at
+/// it: the lock-up is found at 163.29 s either way. The run's steps are the solver trace's
+/// accepted attempts, and its rejections the trace's.
 #[test]
 fn a_reversal_hidden_before_another_guard_is_found() {
     let s = with_sets(
@@ -4433,4 +4434,75 @@ fn the_unresolved_reversals_are_those_at_the_release_speed_that_speed_up_the_car
             assert!(!said(mode, true, 0.0), "{name}: {mode:?}");
         }
     }
+}
+
+/// The steps refused for a slip reversal hidden inside them, from a solver trace: (t, h, the
+/// next try's h) for each attempt whose error passed but which was not taken.
+fn refusals(records: &[SolverRecord]) -> Vec<(f64, f64, f64)> {
+    let steps: Vec<(f64, f64, f64, bool)> = records
+        .iter()
+        .filter_map(|record| match record {
+            SolverRecord::Step {
+                t,
+                h,
+                error_norm,
+                accepted,
+                ..
+            } => Some((*t, *h, *error_norm, *accepted)),
+            SolverRecord::Root { .. } => None,
+        })
+        .collect();
+    steps
+        .windows(2)
+        .filter(|w| !w[0].3 && w[0].2 <= 1.0)
+        .map(|w| {
+            assert_eq!(
+                w[1].0, w[0].0,
+                "the retry starts where the refused step did"
+            );
+            (w[0].0, w[0].1, w[1].1)
+        })
+        .collect()
+}
+
+/// A step over which the slip heat falls with no guard crossing hid a slip reversal (the slip
+/// through zero and back between its ends): it is refused and retried at half its length.
+/// WMTC part 1 in A with k_i = 9.31 per m has one at 430.917 s, a 0.083 s step (random
+/// overrides, 2026-12-25; before, no run was known to reach it). The retry is half the step,
+/// the run's events are its reference's, and the heat never falls.
+#[test]
+fn a_step_that_hides_a_reversal_is_retried_at_half_its_length() {
+    let sets = [
+        "load.driver_ki_per_m=9.306920442589607",
+        "sim.duration_s=432",
+    ];
+    let s = with_sets("wmtc_part1_config_a.toml", &sets);
+    let mut traced = TraceSink::default();
+    let r = simulate(&s.system, &s.sim, &mut traced).expect("runs");
+    let refused = refusals(&traced.records);
+    assert!(
+        refused
+            .iter()
+            .any(|&(t, h, next)| (t - 430.917).abs() < 1e-3 && next == 0.5 * h),
+        "{refused:?}"
+    );
+    for &(t, h, next) in &refused {
+        assert!(
+            next <= 0.5 * h,
+            "a retry of {next} s after {h} s refused at {t} s"
+        );
+    }
+    let kinds = [
+        EventKind::LockUp,
+        EventKind::BreakAway,
+        EventKind::Downshift,
+    ];
+    events_as_the_reference(
+        "wmtc_part1_config_a.toml",
+        &sets,
+        &kinds,
+        (425.0, 432.0),
+        1e-6,
+    );
+    assert!(r.energy.closes(), "{:?}", r.energy);
 }
