@@ -893,6 +893,12 @@ impl RunReport {
             }
             None => md += "**No lock-up** within the operating range.\n\n",
         }
+        for w in [self.energy_warning(), self.reversal_warning()]
+            .into_iter()
+            .flatten()
+        {
+            md += &format!("**Warning**: {w}.\n\n");
+        }
         md += "| # | event | t (s) | input (rpm) | driven (rpm) |\n|---|---|---|---|---|\n";
         for (i, e) in self.events.iter().enumerate() {
             let label = self.extra.events.get(i).map_or(e.kind, |e| e.kind.label());

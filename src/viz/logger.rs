@@ -329,6 +329,21 @@ impl Logger {
         report: &crate::report::RunReport,
     ) -> anyhow::Result<(RecordingStream, Vec<super::output::PlotRange>)> {
         self.flush_rows()?;
+        // Where the slip reversed at the shoes' release speed, a warning among the events at
+        // its time (not an event: no event number), so that the moment is findable.
+        for &t in &report.reversals_at_release_s {
+            self.rec.set_duration_secs(p::TIMELINE_TIME, t);
+            self.rec.disable_timeline(p::TIMELINE_STEP);
+            self.rec.disable_timeline(p::TIMELINE_EVENT);
+            self.rec.disable_timeline(p::TIMELINE_SOLVER);
+            self.rec.log(
+                self.at(p::EVENTS),
+                &TextLog::new(format!(
+                    "t = {t:.4} s: the slip reversed at the shoes' release speed; what follows is set by rounding, not by the model (see the summary)"
+                ))
+                .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
         self.rec.log_static(
             self.at(p::SUMMARY_DOC),
             &TextDocument::from_markdown(report.markdown()),

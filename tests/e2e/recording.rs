@@ -519,3 +519,44 @@ fn the_3d_clutch_draws_the_simulated_swing_and_contact_at_every_frame() {
     }
     assert!(pressed > swing.len() / 2, "{pressed} of {}", swing.len());
 }
+
+/// A ride whose slip reverses at the shoes' release speed says so in its recording: a
+/// warning among the events at the reversal's time (a row more than the events) and at the
+/// top of the run summary, as on the terminal.
+#[test]
+fn a_reversal_at_the_release_speed_is_in_the_recording() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = clutchsim(
+        dir.path(),
+        &[
+            "run",
+            &scene("wmtc_part1_config_a.toml"),
+            "--set",
+            "load.gravity_m_s2=8.595989905342632",
+            "--set",
+            "load.grade_deg=-5.394983443110782",
+            "--set",
+            "sim.duration_s=90",
+            "--save",
+            "d.rrd",
+            "--summary-json",
+            "s.json",
+            "-q",
+        ],
+    );
+    assert!(out.status.success(), "{:?}", text(&out));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("s.json")).expect("json"))
+            .expect("valid");
+    let events = summary["events"].as_array().expect("events").len();
+    let reversals = summary["reversals_at_release_s"].as_array().expect("times");
+    assert_eq!(reversals.len(), 1, "{reversals:?}");
+    let path = dir.path().join("d.rrd");
+    let (rows, _, _) = read_back(&path);
+    assert_eq!(rows.get("/events").copied(), Some(events + 1));
+    let doc = document_text(&path, "/docs/summary");
+    assert!(
+        doc.contains("**Warning**: the slip reversed at t = 88.06"),
+        "{doc}"
+    );
+}
