@@ -4506,3 +4506,48 @@ fn a_step_that_hides_a_reversal_is_retried_at_half_its_length() {
     );
     assert!(r.energy.closes(), "{:?}", r.energy);
 }
+
+/// The guards read at a step's stages, by hand: the seven that read only the speeds (the
+/// shoes, the motor's three, the lock-up, the downshift, the stop), the trace miss, the
+/// upshift, the rider's five on its command and feedforward, and the break-away and the
+/// unhold, each once, in that order; the groups name the guards they say.
+#[test]
+fn the_stage_guards_are_their_groups_each_once_in_order() {
+    use super::drivetrain::DrivetrainGuard as D;
+    use super::guards::{
+        COMMAND_GUARDS, DYNAMICS_GUARDS, Guard, MISS, PRECEDENCE, SPEED_GUARDS, STAGE_GUARDS,
+        UPSHIFT,
+    };
+    use super::motor::MotorGuard as M;
+    use super::rider::RiderGuard as R;
+    let named = |ks: &[usize]| ks.iter().map(|&k| PRECEDENCE[k]).collect::<Vec<_>>();
+    let speeds = [
+        Guard::Drivetrain(D::Shoe),
+        Guard::Motor(M::Up),
+        Guard::Motor(M::Down),
+        Guard::Motor(M::Top),
+        Guard::Drivetrain(D::LockUp),
+        Guard::Drivetrain(D::Downshift),
+        Guard::Drivetrain(D::Stop),
+    ];
+    assert_eq!(named(&SPEED_GUARDS), speeds);
+    assert_eq!(
+        named(&[MISS, UPSHIFT]),
+        [Guard::Rider(R::Miss), Guard::Drivetrain(D::Upshift)]
+    );
+    let commands = [
+        R::Pedal,
+        R::SaturateHigh,
+        R::SaturateLow,
+        R::Unsaturate,
+        R::Feedforward,
+    ];
+    assert_eq!(named(&COMMAND_GUARDS), commands.map(Guard::Rider));
+    let dynamics = [D::BreakAway, D::Unhold].map(Guard::Drivetrain);
+    assert_eq!(named(&DYNAMICS_GUARDS), dynamics);
+    let mut all = speeds.to_vec();
+    all.extend([Guard::Rider(R::Miss), Guard::Drivetrain(D::Upshift)]);
+    all.extend(commands.map(Guard::Rider));
+    all.extend(dynamics);
+    assert_eq!(named(&STAGE_GUARDS), all);
+}
