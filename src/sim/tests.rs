@@ -4551,3 +4551,21 @@ fn the_stage_guards_are_their_groups_each_once_in_order() {
     all.extend(dynamics);
     assert_eq!(named(&STAGE_GUARDS), all);
 }
+
+/// The rider's guards are read again where another guard cuts a step (`Model::cut_guards`).
+/// WMTC part 1 in B under 15.3 m/s² with a 0.063 km/h trace tolerance comes back within it at
+/// 588.0072 s, 2 ms before the vehicle stops, inside the step that the stop cuts; read only at
+/// the step's ends and stages, the return was taken at the stop, 2 ms late (random overrides
+/// against their references with the read at the cut switched off, 2026-12-25: 5 of 700 rides
+/// lost or moved a miss's end this way).
+#[test]
+fn a_trace_miss_that_ends_just_before_a_stop_ends_where_its_reference_does() {
+    let sets = [
+        "load.gravity_m_s2=15.278662129687618",
+        "load.trace_tolerance_km_h=0.06307619852511451",
+        "sim.duration_s=589",
+    ];
+    let t = misses_as_the_reference("wmtc_part1_config_b.toml", &sets, (587.0, 589.0));
+    assert_eq!(t.len(), 1, "{t:?}");
+    assert!((t[0] - 588.0072).abs() < 1e-4, "{t:?}");
+}
