@@ -652,11 +652,11 @@ impl RunReport {
         let first = t.first()?;
         let more = match t.len() {
             1 => String::new(),
-            2 => format!(" (and once more, at {:.3} s)", t[1]),
-            n => format!(" (and {} times more, the last at {:.3} s)", n - 1, t[n - 1]),
+            2 => format!(" (and once more, at {:.4} s)", t[1]),
+            n => format!(" (and {} times more, the last at {:.4} s)", n - 1, t[n - 1]),
         };
         Some(format!(
-            "the slip reversed at t = {first:.3} s{more} with the shoes on the drum at their release speed, pressing with next to nothing, and the drum now dragging the shaft they ride on: the model has no drag on the shafts, so whether the shoes pull it back up, and when, is set by rounding and the tolerance, not by the physics; the events after it are not reproducible (docs/physics.md, The shoes' release band)"
+            "the slip reversed at t = {first:.4} s{more} with the shoes on the drum at their release speed, pressing with next to nothing, and the drum now dragging the shaft they ride on: the model has no drag on the shafts, so whether the shoes pull it back up, and when, may be set by rounding and the tolerance, not by the model; the events after it may not be reproducible (docs/physics.md, The shoes' release band)"
         ))
     }
 

@@ -31,12 +31,12 @@ impl Model<'_> {
     /// speed exponentially and for ever (their torque vanishes there), and at a reversal
     /// whose torque speeds up the carrier's shaft (the drum overrunning the input in A, the
     /// input the driven shaft in B), the shoes' pressure grows back from what was left of that
-    /// approach, exponentially again. Within [`RELEASE_UNRESOLVED`] of the release speed what
-    /// was left is below what the integrator resolves (a relative error of 5e-10 in the speed
-    /// is 5e-6 of a 1e-4 gap; at 5 /s, 1e-6 s of the time it grows back in), and near the
-    /// speed's rounding: whether the shoes pull the carrier's shaft back up, and when, is set
-    /// by rounding and the tolerance, not by the model, which has no drag on the shafts to
-    /// decide it. WMTC part 1 in A on a 5.4° descent locks up at 93.3 s in its 1e-12 reference
+    /// approach, exponentially again. At a gap of [`RELEASE_UNRESOLVED`] of the release speed
+    /// the time it grows back in is resolved only to the events' 1e-6 s (a relative error of
+    /// 5e-10 in the speed is 5e-6 of the gap; at 5 /s, 1e-6 s), and closer the gap falls to the
+    /// integrator's error and to the speed's rounding: whether the shoes pull the carrier's
+    /// shaft back up, and when, may then be set by rounding and the tolerance, not by the
+    /// model, which has no drag on the shafts to decide it. WMTC part 1 in A on a 5.4° descent locks up at 93.3 s in its 1e-12 reference
     /// and never at the default tolerance, where the speed had come within the release band.
     pub(super) fn reverses_at_release(&self, ctx: &Ctx, y: &State) -> bool {
         let Mode::Shift(s) = ctx.mode else {

@@ -1386,7 +1386,8 @@ impl Run<'_> {
         // unseen; the rider's sub-states would then be re-derived from the command there,
         // without their transition (WMTC part 2 in B lost a command's coming off full throttle
         // for 48 ms this way, and every later event moved by up to 2e-4 s). So the rider's
-        // guards and the upshift are read again at the cut (one rider and one dynamics
+        // guards and those read from the dynamics (the upshift, the break-away, the unhold) are
+        // read again at the cut (one rider and one dynamics
         // evaluation; an upshift found there would otherwise fire at the cut, late: WMTC part 2
         // in B with k_i = 9.4 per m had its 52 ms shift from 337.640 s begin 21 ms late, at a
         // motor segment's crossing; every guard, a full right-hand side at each cut, was

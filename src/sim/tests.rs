@@ -4437,7 +4437,8 @@ fn the_unresolved_reversals_are_those_at_the_release_speed_that_speed_up_the_car
 }
 
 /// The steps refused for a slip reversal hidden inside them, from a solver trace: (t, h, the
-/// next try's h) for each attempt whose error passed but which was not taken.
+/// next try's h) for each attempt whose error passed but which was not taken (the next try
+/// starts where it did: every attempt of one step is traced at the step's start).
 fn refusals(records: &[SolverRecord]) -> Vec<(f64, f64, f64)> {
     let steps: Vec<(f64, f64, f64, bool)> = records
         .iter()
@@ -4455,13 +4456,7 @@ fn refusals(records: &[SolverRecord]) -> Vec<(f64, f64, f64)> {
     steps
         .windows(2)
         .filter(|w| !w[0].3 && w[0].2 <= 1.0)
-        .map(|w| {
-            assert_eq!(
-                w[1].0, w[0].0,
-                "the retry starts where the refused step did"
-            );
-            (w[0].0, w[0].1, w[1].1)
-        })
+        .map(|w| (w[0].0, w[0].1, w[1].1))
         .collect()
 }
 
@@ -4568,4 +4563,37 @@ fn a_trace_miss_that_ends_just_before_a_stop_ends_where_its_reference_does() {
     let t = misses_as_the_reference("wmtc_part1_config_b.toml", &sets, (587.0, 589.0));
     assert_eq!(t.len(), 1, "{t:?}");
     assert!((t[0] - 588.0072).abs() < 1e-4, "{t:?}");
+}
+
+/// The reversal warning names the first time and how many more, in each of its three forms,
+/// and leads the Markdown summary after the first lock-up; none without a reversal.
+#[test]
+fn the_reversal_warning_counts_the_reversals() {
+    use crate::report::RunReport;
+    let s = scene("paper_config_a.toml");
+    let mut r = run(&s);
+    assert_eq!(RunReport::new(&s, &r).reversal_warning(), None);
+    let said = |r: &RunSummary| RunReport::new(&s, r).reversal_warning().unwrap_or_default();
+    r.reversals_at_release = vec![1.25];
+    assert!(
+        said(&r).starts_with("the slip reversed at t = 1.2500 s with the shoes"),
+        "{}",
+        said(&r)
+    );
+    r.reversals_at_release = vec![1.25, 2.5];
+    assert!(
+        said(&r).starts_with("the slip reversed at t = 1.2500 s (and once more, at 2.5000 s) with")
+    );
+    r.reversals_at_release = vec![1.25, 2.5, 3.75];
+    assert!(
+        said(&r).contains("(and 2 times more, the last at 3.7500 s)"),
+        "{}",
+        said(&r)
+    );
+    let md = RunReport::new(&s, &r).markdown();
+    let (lock, warn) = (
+        md.find("First lock-up"),
+        md.find("**Warning**: the slip reversed"),
+    );
+    assert!(lock < warn && warn < md.find("| # | event"), "{md}");
 }

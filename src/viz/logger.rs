@@ -339,7 +339,7 @@ impl Logger {
             self.rec.log(
                 self.at(p::EVENTS),
                 &TextLog::new(format!(
-                    "t = {t:.4} s: the slip reversed at the shoes' release speed; what follows is set by rounding, not by the model (see the summary)"
+                    "t = {t:.4} s: the slip reversed at the shoes' release speed; what follows may be set by rounding, not by the model (see the summary)"
                 ))
                 .with_level(rerun::TextLogLevel::WARN),
             )?;

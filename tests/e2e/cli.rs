@@ -826,7 +826,7 @@ fn a_reversal_at_the_release_speed_is_said() {
     assert!(t.len() == 1 && (t[0] - 88.0685).abs() < 1e-3, "{t:?}");
     assert!(
         err.contains("warning: wmtc_part1_config_a: the slip reversed at t = 88.06")
-            && err.contains("not reproducible (docs/physics.md, The shoes' release band)"),
+            && err.contains("may not be reproducible (docs/physics.md, The shoes' release band)"),
         "{err}"
     );
     let (level, err) = ride(&[]);

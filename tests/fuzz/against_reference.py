@@ -7,7 +7,7 @@ Each draw overrides one to three of the vehicle's, the rider's and the clutch's 
 of tests/fuzz/overrides.py, none of the solver's) and runs the ride twice: at the scene's own
 tolerances, and as the reference, Verner's 9(8) pair at a relative tolerance of 1e-12. It
 reports the rides whose events differ from the reference's (a different list of kinds: an
-event pair lost or gained), counts apart those that say their events are not reproducible
+event pair lost or gained), counts apart those that say their events may not be reproducible
 (`reversals_at_release_s`: the slip reversed at the shoes' release speed), and, over the rides with the same list, the worst event time and the
 worst energy residual (of the largest energy flow). docs/physics.md (Dips inside a step) quotes it.
 Not part of CI (minutes on 2 cores).
@@ -67,14 +67,14 @@ def main():
                 print(f"reference failed where the ride ran: {label}\n    {why}", flush=True)
                 differ.append(label)
                 continue
-            compared += 1
-            # A ride that says its events are not reproducible (the slip reversed at the shoes'
-            # release speed) is counted apart, with its own times: not as a difference.
+            # A ride that says its events may not be reproducible (the slip reversed at the
+            # shoes' release speed) is counted apart, with its own times: not as a difference.
             said = a.get("reversals_at_release_s") or r.get("reversals_at_release_s")
             if said:
                 unresolved.append(label)
                 print(f"said unresolved (reversals at {said[0]:.3f} s): {label}", flush=True)
                 continue
+            compared += 1
             kinds = [e["kind"] for e in a["events"]], [e["kind"] for e in r["events"]]
             if kinds[0] != kinds[1]:
                 differ.append(label)
@@ -94,7 +94,7 @@ def main():
             worst_dt = max(worst_dt, (dt, label), key=lambda w: w[0])
             worst_energy = max(worst_energy, (energy, label), key=lambda w: w[0])
     print(f"{compared} rides compared with their references ({refused} refused by the model or the ranges)")
-    print(f"{len(unresolved)} that say their events after a time are not reproducible (not compared)")
+    print(f"{len(unresolved)} more that say their events after a time may not be reproducible (not compared)")
     print(f"{len(differ)} with events that differ from the reference's")
     print(f"worst event time: {worst_dt[0]:.2e} s ({worst_dt[1]})")
     print(f"worst energy residual: {worst_energy[0]:.1e} of the largest flow ({worst_energy[1]})")
