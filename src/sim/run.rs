@@ -290,6 +290,13 @@ impl SpeedBox {
         most(self.lo.0, self.hi.0, w1) + most(self.lo.1, self.hi.1, w2)
     }
 
+    /// How far a guard whose slope in the speeds is at most `slope` (per rad/s of |Δω1| +
+    /// |Δω2|) can fall over the box from its value at the speeds `w`: one further above zero
+    /// at `w` cannot reach zero inside.
+    fn reach(&self, slope: f64, w: (f64, f64)) -> f64 {
+        slope * self.stray(w)
+    }
+
     fn corners(&self) -> [(f64, f64); 4] {
         let (lo, hi) = (self.lo, self.hi);
         [(lo.0, lo.1), (lo.0, hi.1), (hi.0, lo.1), (hi.0, hi.1)]
@@ -1204,7 +1211,7 @@ impl Run<'_> {
         // A guard further above zero at either end than its slope times the box's stray from
         // that end's speeds cannot reach zero in it.
         let slope = self.model.speed_guard_slope();
-        let reach = |y: &State| slope * speeds.stray((y[st::OMEGA1], y[st::OMEGA2]));
+        let reach = |y: &State| speeds.reach(slope, (y[st::OMEGA1], y[st::OMEGA2]));
         let reach = (reach(&self.y), reach(y1));
         // The speed guards read the speeds alone (not the time, nor the other components: a
         // unit test holds them to it), so the step's start stands in for the rest.
@@ -1643,6 +1650,11 @@ mod tests {
         assert_eq!(b.stray((14.0, 7.0)), 8.0);
         assert_eq!(b.stray((11.0, 4.0)), 8.0);
         assert_eq!(b.stray((10.0, 3.0)), 10.0);
+        // A guard of slope 9 (the first gear's ratio, say) at 40 from (14, 7) can fall 9 × 8 = 72
+        // over the box: the corner (10, 3) is |Δω1| + |Δω2| = 8 away (a reach of 9 + 8 = 17
+        // would let such a guard's dip go unread).
+        assert_eq!(b.reach(9.0, (14.0, 7.0)), 72.0);
+        assert_eq!(b.reach(0.5, (10.0, 3.0)), 5.0);
     }
 
     /// A guard above zero at the start and at or below it at the end crosses over the whole
