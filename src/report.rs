@@ -646,6 +646,15 @@ impl RunReport {
         })
     }
 
+    /// The run's warnings: the energy balance's, then the reversal's (the text, the Markdown
+    /// summary and the terminal each say them).
+    pub fn warnings(&self) -> Vec<String> {
+        [self.energy_warning(), self.reversal_warning()]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
+
     /// The warning when the slip reversed at the shoes' release speed, with the times.
     pub fn reversal_warning(&self) -> Option<String> {
         let t = &self.reversals_at_release_s;
@@ -701,10 +710,7 @@ impl RunReport {
             "energy: input {:.1} J, load {:.1} J, brake {:.1} J, kinetic change {:.1} J, clutch heat {:.1} J, residual {:.2e} J",
             e.input, e.load, e.brake, e.kinetic_change, e.clutch_heat, e.residual
         );
-        for w in [self.energy_warning(), self.reversal_warning()]
-            .into_iter()
-            .flatten()
-        {
+        for w in self.warnings() {
             t += &format!("\nwarning: {w}");
         }
         t += &format!("\n{}", self.event_lines(all_events));
@@ -893,10 +899,7 @@ impl RunReport {
             }
             None => md += "**No lock-up** within the operating range.\n\n",
         }
-        for w in [self.energy_warning(), self.reversal_warning()]
-            .into_iter()
-            .flatten()
-        {
+        for w in self.warnings() {
             md += &format!("**Warning**: {w}.\n\n");
         }
         md += "| # | event | t (s) | input (rpm) | driven (rpm) |\n|---|---|---|---|---|\n";

@@ -439,11 +439,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         },
     };
     for (r, s) in runs.iter().zip(&summaries) {
-        let report = RunReport::new(&r.scenario, s);
-        for w in [report.energy_warning(), report.reversal_warning()]
-            .into_iter()
-            .flatten()
-        {
+        for w in RunReport::new(&r.scenario, s).warnings() {
             eprintln!("warning: {}: {w}", r.label);
         }
     }

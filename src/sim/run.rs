@@ -324,17 +324,17 @@ type StageDips = [f64; STAGE_GUARDS.len()];
 /// right-hand-side evaluations, by time: those of a step's inside stages are among them (its
 /// last attempt's evaluations are the latest, in the stages' order), and [`Run::stage_dips`]
 /// reads the rider's guards and those of the dynamics from them at no evaluation.
-struct Commands {
+struct Notes {
     /// (t, what was noted); t is NaN where nothing is kept yet (NaN equals no time).
-    at: [(f64, Noted); COMMANDS_KEPT],
+    at: [(f64, Noted); NOTES_KEPT],
     next: usize,
 }
 
 /// More than one attempt of the stepper with the most stages evaluates (Verner's 9(8) pair:
 /// 16 with the next step's first).
-const COMMANDS_KEPT: usize = 32;
+const NOTES_KEPT: usize = 32;
 
-impl Commands {
+impl Notes {
     fn new() -> Self {
         let empty = Noted {
             rider: Reading {
@@ -344,22 +344,22 @@ impl Commands {
             },
             dynamics_guard: f64::NAN,
         };
-        Commands {
-            at: [(f64::NAN, empty); COMMANDS_KEPT],
+        Notes {
+            at: [(f64::NAN, empty); NOTES_KEPT],
             next: 0,
         }
     }
 
     fn note(&mut self, t: f64, noted: Noted) {
         self.at[self.next] = (t, noted);
-        self.next = (self.next + 1) % COMMANDS_KEPT;
+        self.next = (self.next + 1) % NOTES_KEPT;
     }
 
     /// Where the latest reading at time `t` exactly is kept (a stage's time is the stepper's
     /// own t0 + c·h, the same rounding), if one is.
     fn position(&self, t: f64) -> Option<usize> {
-        (1..=COMMANDS_KEPT)
-            .map(|back| (self.next + COMMANDS_KEPT - back) % COMMANDS_KEPT)
+        (1..=NOTES_KEPT)
+            .map(|back| (self.next + NOTES_KEPT - back) % NOTES_KEPT)
             .find(|&p| self.at[p].0 == t)
     }
 
@@ -368,7 +368,7 @@ impl Commands {
     fn read(&self, times: impl Iterator<Item = f64>, out: &mut [Option<Noted>]) {
         let mut last: Option<usize> = None;
         for (o, t) in out.iter_mut().zip(times) {
-            let next = last.map(|p| (p + 1) % COMMANDS_KEPT);
+            let next = last.map(|p| (p + 1) % NOTES_KEPT);
             let found = next
                 .filter(|&p| self.at[p].0 == t)
                 .or_else(|| self.position(t));
@@ -612,8 +612,8 @@ struct Loop {
     at_instant: usize,
     /// The last crossing taken: its time and guard.
     taken: Option<(f64, Guard)>,
-    /// The rider's commands at the latest evaluations.
-    commands: Commands,
+    /// What the latest evaluations noted for the guards read at the stages.
+    notes: Notes,
 }
 
 impl Run<'_> {
@@ -800,7 +800,7 @@ impl Run<'_> {
             spent_at: None,
             taken: None,
             at_instant: 0,
-            commands: Commands::new(),
+            notes: Notes::new(),
         };
         let result = self.steps_until_stop(sink, &mut lp);
         let c = lp.stepper.control();
@@ -924,8 +924,8 @@ impl Run<'_> {
         }
         let ctx = self.ctx;
         let model = &self.model;
-        let commands = &mut lp.commands;
-        let mut noting = |t: f64, y: &State| model.rhs_noting(&ctx, t, y, |r| commands.note(t, r));
+        let notes = &mut lp.notes;
+        let mut noting = |t: f64, y: &State| model.rhs_noting(&ctx, t, y, |n| notes.note(t, n));
         let mut step = lp
             .stepper
             .step(&mut noting, self.t, &self.y, &lp.f0, t_end - self.t)
@@ -1194,7 +1194,7 @@ impl Run<'_> {
     /// gain locked up 10 s late, WMTC part 1 in A, random overrides), the motor's speed below
     /// a table point and back, a brake let go for 70 ms. The stages' derivatives carry the
     /// speeds there (θ̇ = ω), and their evaluations computed the rider's command and the
-    /// dynamics ([`Commands`]), so the look costs no evaluation; a stage's state is only an
+    /// dynamics ([`Notes`]), so the look costs no evaluation; a stage's state is only an
     /// approximation, and [`Run::first_crossing`] reads the dense output at the node before
     /// it takes the dip.
     fn stage_dips(
@@ -1257,12 +1257,12 @@ impl Run<'_> {
         // The rider's guards on its command and its feedforward, and the guards of the
         // dynamics, read what the stages' evaluations computed, each found by its stage's time.
         // The dynamics are noted only with the rider's command, on a drive cycle.
-        let noting = self.model.cycle().is_some();
-        let dynamics = DYNAMICS_GUARDS.into_iter().filter(|&k| noting && armed(k));
-        if COMMAND_GUARDS.into_iter().any(armed) || dynamics.clone().next().is_some() {
-            let mut noted = [None; COMMANDS_KEPT];
+        let dynamics_armed = |k: usize| self.model.cycle().is_some() && armed(k);
+        if COMMAND_GUARDS.into_iter().any(armed) || DYNAMICS_GUARDS.into_iter().any(dynamics_armed)
+        {
+            let mut noted = [None; NOTES_KEPT];
             let times = nodes.iter().map(|&c| step.t0 + c * step.h);
-            lp.commands.read(times, &mut noted);
+            lp.notes.read(times, &mut noted);
             // Every evaluation of a ride notes its reading, the stages' last: none is missing.
             debug_assert!(
                 noted[..nodes.len()].iter().all(Option::is_some),
@@ -1286,7 +1286,7 @@ impl Run<'_> {
                 mark(k, earliest_at_or_below_zero(nodes, &noted, at));
             }
             // The guard of the dynamics armed in this mode (one at most) is the value noted.
-            for k in dynamics {
+            for k in DYNAMICS_GUARDS.into_iter().filter(|&k| dynamics_armed(k)) {
                 let at = |n: &Option<Noted>| n.map_or(f64::INFINITY, |n| n.dynamics_guard);
                 mark(k, earliest_at_or_below_zero(nodes, &noted, at));
             }
@@ -1892,12 +1892,12 @@ mod tests {
             },
             dynamics_guard: -u,
         };
-        let u = |kept: &Commands, times: &[f64]| {
+        let u = |kept: &Notes, times: &[f64]| {
             let mut out = [None; 4];
             kept.read(times.iter().copied(), &mut out);
             out.map(|r| r.map(|r| r.rider.unsaturated))
         };
-        let mut kept = Commands::new();
+        let mut kept = Notes::new();
         assert_eq!(u(&kept, &[0.0]), [None; 4]);
         kept.note(1.0, r(0.1));
         kept.note(2.0, r(0.2));
@@ -1909,10 +1909,10 @@ mod tests {
             u(&kept, &[3.0, 2.0, 1.5, 1.0]),
             [Some(0.4), Some(0.2), None, Some(0.3)]
         );
-        for k in 0..COMMANDS_KEPT - 2 {
+        for k in 0..NOTES_KEPT - 2 {
             kept.note(10.0 + k as f64, r(0.0));
         }
-        // 2.0 was the second of COMMANDS_KEPT + 2 notes: gone; the third (1.0, 0.3) is the
+        // 2.0 was the second of NOTES_KEPT + 2 notes: gone; the third (1.0, 0.3) is the
         // oldest.
         assert_eq!(u(&kept, &[2.0, 1.0]), [None, Some(0.3), None, None]);
     }
