@@ -320,6 +320,102 @@ fn earliest_at_or_below_zero<T>(
 /// zero (+∞ where none was): [`Run::stage_dips`].
 type StageDips = [f64; STAGE_GUARDS.len()];
 
+/// The stretches of a step, between two of its samples in time order (its ends and its inside
+/// stages), where the trace miss may dip to zero and back unseen by any sample
+/// ([`Run::miss_grazes`]), as fractions of the step; the dense output is searched there.
+#[derive(Debug, Clone, Copy)]
+struct Grazes {
+    at: [(f64, f64); MAX_SAMPLES - 1],
+    n: usize,
+}
+
+impl Grazes {
+    fn iter(&self) -> impl Iterator<Item = &(f64, f64)> {
+        self.at[..self.n].iter()
+    }
+}
+
+/// The most samples a step has for [`Run::miss_grazes`]: its two ends and the inside stages
+/// of the stepper with the most (Verner's 9(8) pair: 13).
+const MAX_SAMPLES: usize = 16;
+
+/// The golden-section iterations of a graze's search: the bracket to 4e-9 of the stretch.
+const GRAZE_ITERATIONS: usize = 40;
+
+/// The trace miss's place among [`STAGE_GUARDS`] (its dips in [`StageDips`]).
+const MISS_SLOT: usize = SPEED_GUARDS.len();
+const _: () = assert!(STAGE_GUARDS[MISS_SLOT] == MISS);
+
+/// Whether the trace miss can reach zero between two samples `(s, g, |ė|)` a fraction `ds`
+/// of a step of `h` s apart (g the guard, ė the speed error's rate there, m/s²). The guard
+/// is ±(|e| − tol), so it changes at |ė|; while ė is monotone between the two (a stretch
+/// shorter than the rider's own transients), |ė| stays within its larger end value, and a
+/// dip to zero from g_a and back to g_b takes g_a + g_b ≤ max|ė|·ds·h. The test allows twice
+/// that, for an ė that is not quite monotone there.
+fn may_graze((g_a, de_a): (f64, f64), (g_b, de_b): (f64, f64), ds: f64, h: f64) -> bool {
+    g_a + g_b < 2.0 * de_a.max(de_b) * ds * h
+}
+
+/// The stretches between neighbouring samples `(s, g, |ė|)` of a step of `h` s that
+/// [`may_graze`], in time order; `fill` writes the samples and says how many. Out of line: a
+/// step rarely comes here ([`Run::miss_grazes`]).
+#[cold]
+#[inline(never)]
+fn graze_stretches(
+    fill: impl FnOnce(&mut [(f64, f64, f64); MAX_SAMPLES]) -> usize,
+    h: f64,
+) -> Option<Grazes> {
+    let mut samples = [(0.0, 0.0, 0.0); MAX_SAMPLES];
+    let n = fill(&mut samples);
+    let samples = &mut samples[..n];
+    samples.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = Grazes {
+        at: [(0.0, 0.0); MAX_SAMPLES - 1],
+        n: 0,
+    };
+    for w in samples.windows(2) {
+        let ((s_a, g_a, de_a), (s_b, g_b, de_b)) = (w[0], w[1]);
+        if may_graze((g_a, de_a), (g_b, de_b), s_b - s_a, h) {
+            out.at[out.n] = (s_a, s_b);
+            out.n += 1;
+        }
+    }
+    (out.n > 0).then_some(out)
+}
+
+/// The first point of [a, b] that golden-section search for the least value of `g` finds at or
+/// below zero, within `iterations` (each narrows the bracket by 0.618).
+fn golden_dip(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> Option<f64> {
+    const INV_PHI: f64 = 0.618_033_988_749_894_9;
+    let (mut lo, mut hi) = (a, b);
+    let mut x1 = hi - INV_PHI * (hi - lo);
+    let mut x2 = lo + INV_PHI * (hi - lo);
+    let (mut g1, mut g2) = (g(x1), g(x2));
+    for _ in 0..iterations {
+        if g1 <= 0.0 {
+            return Some(x1);
+        }
+        if g2 <= 0.0 {
+            return Some(x2);
+        }
+        if g1 > g2 {
+            lo = x1;
+            (x1, g1) = (x2, g2);
+            x2 = lo + INV_PHI * (hi - lo);
+            g2 = g(x2);
+        } else {
+            hi = x2;
+            (x2, g2) = (x1, g1);
+            x1 = hi - INV_PHI * (hi - lo);
+            g1 = g(x1);
+        }
+    }
+    [(x1, g1), (x2, g2)]
+        .into_iter()
+        .find(|&(_, g)| g <= 0.0)
+        .map(|(x, _)| x)
+}
+
 /// What the guards read of the rider's command and of the dynamics ([`Noted`]) at the latest
 /// right-hand-side evaluations, by time: those of a step's inside stages are among them (its
 /// last attempt's evaluations are the latest, in the stages' order), and [`Run::stage_dips`]
@@ -955,6 +1051,10 @@ impl Run<'_> {
             return Ok(None);
         }
         let dips = self.stage_dips(&ctx, lp, (&g1s, &step));
+        let miss_seen = dips.is_some_and(|d| d[MISS_SLOT].is_finite());
+        let grazes = (!miss_seen)
+            .then(|| self.miss_grazes(&ctx, lp, (&g1s, &step)))
+            .flatten();
         self.steps += 1;
         self.within_step_limit(lp)?;
         // A thermal node that turns from warming to cooling within the step peaks inside it;
@@ -974,7 +1074,13 @@ impl Run<'_> {
         };
         // The dense output only where something reads inside the step: a guard at or below
         // zero at its end (a crossing to locate), a peak, the frames, the solver trace.
-        if self.frames.is_some() || lp.tracing || crosses || dips.is_some() || turns.any() {
+        if self.frames.is_some()
+            || lp.tracing
+            || crosses
+            || dips.is_some()
+            || grazes.is_some()
+            || turns.any()
+        {
             lp.stepper.dense(&mut f, &mut step);
         }
         let g_start = lp.g0;
@@ -986,7 +1092,7 @@ impl Run<'_> {
             &ctx,
             &step,
             (&mut lp.g0, &g1s),
-            dips.as_ref(),
+            (dips.as_ref(), grazes.as_ref()),
             (
                 &lp.spent,
                 lp.taken.filter(|&(t, _)| t == step.t0).map(|(_, g)| g),
@@ -1294,6 +1400,79 @@ impl Run<'_> {
         dips
     }
 
+    /// The stretches of a step where the trace miss may dip to zero and back between two of
+    /// its samples, none of which reads it at or below zero (ends and inside stages, the
+    /// stages' |e| from their squared error's rate); `None` where there is none, or the miss is
+    /// not armed. A sample cannot see a dip shorter than the gaps between them: a 0.014 km/h
+    /// tolerance left for 18 ms at 61.04 s of WMTC part 1 in A (a 1 N·m brake) inside a
+    /// 0.1 s step, which the ride saw at a stage and its 1e-12 reference did not. So each
+    /// sample also gives the error's rate ė = dv_trace/dt − v̇ (the stage's ω̇2), and where two
+    /// neighbours are near enough zero for that rate to reach it between them
+    /// ([`may_graze`]), the dense output is searched there ([`golden_dip`]). The first test,
+    /// the least sample against the fastest rate over the whole step, keeps the common step
+    /// (a 2 km/h tolerance far off) to one pass over the samples.
+    fn miss_grazes(
+        &self,
+        ctx: &Ctx,
+        lp: &Loop,
+        (g1, step): (&GuardValues, &Step<{ st::N }>),
+    ) -> Option<Grazes> {
+        let c = self.model.cycle()?;
+        let (g0, g1) = (lp.g0[MISS], g1[MISS]);
+        if !(g0.is_finite() && g0 > 0.0 && g1 > 0.0) {
+            return None;
+        }
+        // Just after its own crossing the guard starts at its root, and its dense output near
+        // the start is rounding: the first stretch is then not searched (its root had been
+        // found again 5e-13 s on, and a third 1.3e-12 s after that, in a 1e-12 reference of
+        // WMTC part 1 in A with a 0.01 km/h tolerance).
+        let taken = lp.taken == Some((step.t0, PRECEDENCE[MISS]));
+        let g0 = if taken { f64::INFINITY } else { g0 };
+        let to_speed = c.scooter.rear_wheel_radius / self.model.sys.gearbox.second_ratio;
+        // The trace's slope is one over the step: its points are breakpoints.
+        let slope = c.trace.slope(ctx.phase, step.t0 + 0.5 * step.h);
+        let rate = |f: &State| (slope - to_speed * f[st::OMEGA2]).abs();
+        let (nodes, stages) = lp.stepper.inside_stages();
+        // The least sample and the fastest rate, from the stages' extremes: the guard is
+        // monotone in e², the rate's magnitude largest at an extreme of ω̇2.
+        // (Comparisons rather than `f64::min`, which also orders NaN: a NaN here only leaves
+        // the extremes as they were, and the test below false.)
+        let (mut e2, mut a2) = ((f64::INFINITY, 0.0), (lp.f0[st::OMEGA2], lp.f0[st::OMEGA2]));
+        let extend = |(lo, hi): &mut (f64, f64), x: f64| {
+            if x < *lo {
+                *lo = x;
+            }
+            if x > *hi {
+                *hi = x;
+            }
+        };
+        extend(&mut a2, step.f1[st::OMEGA2]);
+        for k in stages {
+            extend(&mut e2, k[st::SQUARED_ERROR]);
+            extend(&mut a2, k[st::OMEGA2]);
+        }
+        let miss = |e2: f64| RiderGuard::miss(&self.model, ctx, e2.sqrt());
+        let least = g0.min(g1).min(miss(e2.0)).min(miss(e2.1));
+        let fastest = (slope - to_speed * a2.0)
+            .abs()
+            .max((slope - to_speed * a2.1).abs());
+        // Two neighbours sum to at least twice the least sample, and their rates are at most
+        // the fastest, a whole step apart at most (NaN: not).
+        let reachable = least < fastest * step.h;
+        if !reachable {
+            return None;
+        }
+        let samples = |samples: &mut [(f64, f64, f64); MAX_SAMPLES]| {
+            samples[0] = (0.0, g0, rate(&lp.f0));
+            samples[1] = (1.0, g1, rate(&step.f1));
+            for (sample, (&c_i, k)) in samples[2..].iter_mut().zip(nodes.iter().zip(stages)) {
+                *sample = (c_i, miss(k[st::SQUARED_ERROR]), rate(k));
+            }
+            nodes.len() + 2
+        };
+        graze_stretches(samples, step.h)
+    }
+
     /// The earliest located crossing of an armed guard within `step`, if any; roots at the
     /// same instant are taken in [`PRECEDENCE`] order. `g0` holds the guards at the step's
     /// start and is left holding them at its end; `dips` are the nodes where a stage saw a
@@ -1316,7 +1495,7 @@ impl Run<'_> {
         ctx: &Ctx,
         step: &Step<{ st::N }>,
         (g0, g1s): (&mut GuardValues, &GuardValues),
-        dips: Option<&StageDips>,
+        (dips, grazes): (Option<&StageDips>, Option<&Grazes>),
         (skip, taken): (&[Guard], Option<Guard>),
         mut trace: Option<&mut Vec<(f64, f64)>>,
     ) -> Option<(f64, Guard)> {
@@ -1386,6 +1565,19 @@ impl Run<'_> {
             }
             let bracket = ((0.0, g0[k]), (s_dip, at_dip));
             locate(&mut first, &mut trace, guard, bracket);
+        }
+        // A graze of the trace miss between two samples ([`Run::miss_grazes`]): where the
+        // dense output's least value in that stretch is at or below zero, it is a dip as a
+        // stage's would be; the earliest stretch with one is the one to locate.
+        let miss = PRECEDENCE[MISS];
+        if let Some(grazes) = grazes.filter(|_| !skip.contains(&miss)) {
+            let dip = grazes
+                .iter()
+                .find_map(|&(a, b)| golden_dip(|s| guard_at(miss, s), a, b, GRAZE_ITERATIONS));
+            if let Some(s) = dip {
+                let bracket = ((0.0, g0[MISS]), (s, guard_at(miss, s)));
+                locate(&mut first, &mut trace, miss, bracket);
+            }
         }
         // A guard above zero at both ends may still dip below it inside the step (the rider's
         // command off its limit and back within one step). Where another guard cuts the step
@@ -1817,6 +2009,41 @@ mod tests {
     /// (slopes 1 and 1, H' = 3s² − 3s + 1 > 0) has no turning point; 4s³ − 6s² + 1 turns at
     /// s = 0 and 1 only (its end values). Near a symmetric peak (slopes ±1 to an ulp, where
     /// H' = a·s² + b·s + 1 has a at rounding size) the rise is still ¼ of the slope.
+    /// A quadratic dip of the error between two samples 1/32 s apart (an eighth of a quarter
+    /// second's step), its rate ė running from +0.5 to −0.5 m/s², rises 0.5·(1/64)/2 = 1/256
+    /// m/s from either sample to its vertex: a guard 1/256 above zero at both samples reaches
+    /// zero, and the test (g_a + g_b below twice max|ė|·Δt = 1/32 m/s, all exact in binary)
+    /// holds it as possible, whichever end has the larger rate; at 1/64 on both sides (a sum of
+    /// 1/32) or with the rate nil it does not.
+    #[test]
+    fn a_graze_is_possible_where_the_rate_reaches_zero_between_two_samples() {
+        let (ds, h) = (0.125, 0.25);
+        assert!(may_graze((1.0 / 256.0, 0.5), (1.0 / 256.0, 0.5), ds, h));
+        assert!(may_graze((0.0155, 0.2), (1.0 / 64.0, 0.5), ds, h));
+        assert!(may_graze((1.0 / 64.0, 0.5), (0.0155, 0.2), ds, h));
+        assert!(!may_graze((1.0 / 64.0, 0.5), (1.0 / 64.0, 0.5), ds, h));
+        assert!(!may_graze((1.0 / 256.0, 0.0), (1.0 / 256.0, 0.0), ds, h));
+    }
+
+    /// Golden-section search finds a dip of (s − 0.3)² − w² below zero on [0, 1] for a half
+    /// width w of 1e-3 and of 1e-7 (33 iterations narrow the bracket to 1.3e-7), at a point
+    /// within it, and nothing where the parabola stays above zero or the dip is outside.
+    #[test]
+    fn golden_search_finds_a_narrow_dip() {
+        for w in [1e-3, 1e-7] {
+            let g = |s: f64| (s - 0.3) * (s - 0.3) - w * w;
+            let found = golden_dip(g, 0.0, 1.0, GRAZE_ITERATIONS);
+            assert!(
+                found.is_some_and(|s| g(s) <= 0.0 && (s - 0.3).abs() <= w),
+                "{found:?}"
+            );
+        }
+        let above = |s: f64| (s - 0.3) * (s - 0.3) + 1e-12;
+        assert_eq!(golden_dip(above, 0.0, 1.0, GRAZE_ITERATIONS), None);
+        let outside = |s: f64| (s - 1.5) * (s - 1.5) - 0.01;
+        assert_eq!(golden_dip(outside, 0.0, 1.0, GRAZE_ITERATIONS), None);
+    }
+
     #[test]
     fn the_cubics_maximum_is_its_derivatives_root_or_an_end() {
         assert!((hermite_max(1.0, 1.0, 4.0, -4.0) - 2.0).abs() < 1e-15);

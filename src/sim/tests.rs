@@ -3950,6 +3950,43 @@ fn a_trace_miss_that_ends_and_starts_inside_a_step_is_seen() {
     );
 }
 
+/// A return to the trace shorter than the gaps between a step's samples is sought on the dense
+/// output where the error's rate could reach the tolerance between two of them
+/// (`Run::miss_grazes`). WMTC part 1 in A with a 1 N·m wheel brake and a 0.0136 km/h
+/// tolerance comes back within it for 18 ms at 61.04 s and for 16 ms at 216.23 s; the ride
+/// saw both at its stages and its 1e-12 reference neither, which a 1e-11 one saw the first of
+/// (random overrides against their references, seed 40, 2026-12-25).
+#[test]
+fn a_return_to_the_trace_between_two_samples_is_found() {
+    let sets = [
+        "load.brake_max_torque_nm=1",
+        "load.trace_tolerance_km_h=0.013568518767255525",
+        "sim.duration_s=217",
+    ];
+    let t = misses_as_the_reference("wmtc_part1_config_a.toml", &sets, (60.0, 217.0));
+    let near = |x: f64| t.iter().any(|&y| (y - x).abs() < 1e-4);
+    for x in [61.0417, 61.0593, 216.2272, 216.2431] {
+        assert!(near(x), "{x} not among {t:?}");
+    }
+}
+
+/// Just after the trace miss's own crossing its guard sits at its root, and a graze search of
+/// the stretch from the step's start would find rounding there: WMTC part 1 in A with a
+/// 0.01 km/h tolerance and a stiff rider leaves the trace at 418.32 s with the error grazing
+/// it, and its 1e-12 reference had come back 5e-13 s later and left again 1.3e-12 s after
+/// that, until that stretch was left out (`Run::miss_grazes`).
+#[test]
+fn a_graze_search_does_not_find_the_crossing_just_taken() {
+    let sets = [
+        "load.driver_kp_per_km_h=6.273421733008055",
+        "load.trace_tolerance_km_h=0.01",
+        "sim.duration_s=419",
+    ];
+    let t = misses_as_the_reference("wmtc_part1_config_a.toml", &sets, (418.0, 418.7));
+    assert_eq!(t.len(), 1, "{t:?}");
+    assert!((t[0] - 418.31986).abs() < 1e-4, "{t:?}");
+}
+
 /// A guard just taken sits at its root, and where it grazes zero a root search over the next
 /// step can return that root again. WMTC part 1 in B with a 1.09 N·m wheel brake leaves the
 /// trace at 225.127 s with the error grazing its tolerance, and comes back at 225.232 s, as its
