@@ -34,7 +34,7 @@ pub(super) enum Guard {
 /// (their contact changes the torque every other guard sees), then the motor's segments and
 /// the operating range, the gear changes, the vehicle's stop and start, the rider, and the
 /// lining's rating.
-pub(super) const PRECEDENCE: [Guard; 19] = {
+pub(super) const PRECEDENCE: [Guard; 21] = {
     use DrivetrainGuard as D;
     use Guard::{Drivetrain, Lining, Motor, Rider};
     use RiderGuard as R;
@@ -56,6 +56,8 @@ pub(super) const PRECEDENCE: [Guard; 19] = {
         Rider(R::SaturateLow),
         Rider(R::Unsaturate),
         Rider(R::Feedforward),
+        Rider(R::WindupFeedforward),
+        Rider(R::WindupFeedback),
         Rider(R::Miss),
         Lining,
     ]
@@ -120,8 +122,8 @@ pub(super) const DYNAMICS_GUARDS: [usize; 2] = {
 /// The places in [`PRECEDENCE`] of the rider's guards on its command and its feedforward
 /// (every rider guard but the trace miss): each stage's evaluation computed the command, and
 /// `Run::stage_dips` reads them from it.
-pub(super) const COMMAND_GUARDS: [usize; 5] = {
-    let mut out = [0; 5];
+pub(super) const COMMAND_GUARDS: [usize; 7] = {
+    let mut out = [0; 7];
     let (mut k, mut n) = (0, 0);
     while k < PRECEDENCE.len() {
         if matches!(PRECEDENCE[k], Guard::Rider(g) if !matches!(g, RiderGuard::Miss)) {

@@ -437,10 +437,14 @@ impl Model<'_> {
     /// cancelled the feedforward's excess: it wound up the other way and opened the throttle
     /// when the feedforward came back (a 1 N·m brake rode at full throttle to 81 km/h, 45 km/h
     /// ahead of the trace). There it pulls back only the feedback's share of the excess,
-    /// clamp(s·(u_unsat − u_ff), 0, s·(u_unsat − u)) with s the saturated side. That share is
-    /// the whole excess where s·u_ff = 1, so the rate is continuous across that boundary, and
-    /// zero with the excess at the saturation guards, so they cannot chatter. Where
-    /// s·u_ff ≤ 1 (every shipped ride) the rate is the plain one, bit for bit.
+    /// s·(u_unsat − u_ff) with s the saturated side, where that share pushes past the limit,
+    /// and nothing where it pulls off it. That share is the whole excess where s·u_ff = 1, so
+    /// the rate is continuous across that boundary, and zero where the share changes sign; each
+    /// boundary is a kink of the rate, and the rider's sub-states hold the branch
+    /// ([`RiderCtx::ff_beyond`](super::rider::RiderCtx::ff_beyond),
+    /// [`RiderCtx::feedback_out`](super::rider::RiderCtx::feedback_out)) until its guard's
+    /// located crossing, each branch continued smoothly past it. Where s·u_ff ≤ 1 (every
+    /// shipped ride) the rate is the plain one, bit for bit.
     pub(super) fn integral_rate(&self, ctx: &Ctx, r: &super::rider::RiderOut) -> f64 {
         if ctx.rider.hold {
             return 0.0;
@@ -449,13 +453,21 @@ impl Model<'_> {
         if ctx.rider.saturated == 0 || ki <= 0.0 {
             return r.error;
         }
-        let side = f64::from(ctx.rider.saturated);
-        if side * r.feedforward <= 1.0 {
+        if !ctx.rider.ff_beyond {
             return r.error + (r.command - r.unsaturated) / (ki * RIDER_TRACKING_S);
         }
-        let excess = (side * (r.unsaturated - r.command)).max(0.0);
+        if !ctx.rider.feedback_out {
+            return r.error;
+        }
+        let side = f64::from(ctx.rider.saturated);
         let feedback = side * (r.unsaturated - r.feedforward);
-        r.error - side * feedback.clamp(0.0, excess) / (ki * RIDER_TRACKING_S)
+        r.error - side * feedback / (ki * RIDER_TRACKING_S)
+    }
+
+    /// Whether the rider's integral winds (k_i > 0, on a drive cycle): the anti-windup's
+    /// branches, and their guards, exist only then.
+    pub(super) fn winds_up(&self) -> bool {
+        self.cycle().is_some_and(|c| c.rider.ki > 0.0)
     }
 }
 

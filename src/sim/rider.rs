@@ -1,7 +1,7 @@
 //! The rider of a drive cycle (`physics::cycle`) as a subsystem of the mode machine: the
 //! command at an instant, the rider's part of the context, its guards (pedal, saturation,
-//! feedforward sign, trace miss) and what their crossings change, and the context at the
-//! trace's breakpoints.
+//! feedforward sign, the anti-windup's branches, trace miss) and what their crossings change,
+//! and the context at the trace's breakpoints.
 
 use super::EventKind;
 use super::guards::{Guard, Memo, Transition};
@@ -29,6 +29,12 @@ pub(super) struct RiderCtx {
     pub missing: bool,
     /// At a stop with the trace ahead at rest: the brake is held, the integral frozen.
     pub hold: bool,
+    /// While saturated at side s: the feedforward alone is past the limit (s·u_ff > 1), and
+    /// the anti-windup pulls back only the feedback's share (`Model::integral_rate`).
+    pub ff_beyond: bool,
+    /// While saturated with the feedforward past the limit: the feedback pushes further past
+    /// it (s·(u_unsat − u_ff) > 0), so its share is pulled back.
+    pub feedback_out: bool,
 }
 
 impl RiderCtx {
@@ -38,6 +44,7 @@ impl RiderCtx {
         if hold {
             self.braking = true;
             self.saturated = 0;
+            (self.ff_beyond, self.feedback_out) = (false, false);
         }
     }
 }
@@ -74,6 +81,7 @@ impl RiderOut {
         Reading {
             unsaturated: self.unsaturated,
             ff_force: self.ff_force,
+            feedforward: self.feedforward,
             error: self.error,
         }
     }
@@ -86,26 +94,39 @@ pub(super) struct Reading {
     pub unsaturated: f64,
     /// The feedforward force at the wheel, N.
     pub ff_force: f64,
+    /// The feedforward's share of the command, u_ff.
+    pub feedforward: f64,
     /// e = v_trace − v, m/s.
     pub error: f64,
 }
 
 impl Reading {
-    /// The four corners of the box of `readings`' commands and feedforward forces (the error
-    /// at NaN: the guards on the command do not read it). Nothing but NaN where there are no
-    /// readings.
+    /// Four corners of the box of `readings`' commands u, feedforward forces F and
+    /// feedforward shares u_ff (the error at NaN: the guards on the command do not read it),
+    /// chosen so that each guard's least value over the box is at one of them: every guard
+    /// reads u, F or u_ff alone, monotone in it, or u − u_ff (the windup's feedback), whose
+    /// extremes are at (u_lo, u_ff hi) and (u_hi, u_ff lo). Among the four, each of u, F and
+    /// u_ff takes both its extremes, and those two pairs are there. Nothing but NaN where
+    /// there are no readings.
     pub fn corners<'a>(readings: impl Iterator<Item = &'a Reading>) -> [Reading; 4] {
-        let (mut u, mut ff) = ((f64::NAN, f64::NAN), (f64::NAN, f64::NAN));
+        let nan = (f64::NAN, f64::NAN);
+        let (mut u, mut ff, mut uff) = (nan, nan, nan);
         for r in readings {
             u = (r.unsaturated.min(u.0), r.unsaturated.max(u.1));
             ff = (r.ff_force.min(ff.0), r.ff_force.max(ff.1));
+            uff = (r.feedforward.min(uff.0), r.feedforward.max(uff.1));
         }
-        [(u.0, ff.0), (u.0, ff.1), (u.1, ff.0), (u.1, ff.1)].map(|(unsaturated, ff_force)| {
-            Reading {
-                unsaturated,
-                ff_force,
-                error: f64::NAN,
-            }
+        [
+            (u.0, ff.0, uff.1),
+            (u.0, ff.1, uff.0),
+            (u.1, ff.0, uff.0),
+            (u.1, ff.1, uff.1),
+        ]
+        .map(|(unsaturated, ff_force, feedforward)| Reading {
+            unsaturated,
+            ff_force,
+            feedforward,
+            error: f64::NAN,
         })
     }
 }
@@ -123,6 +144,12 @@ pub(super) enum RiderGuard {
     Unsaturate,
     /// The feedforward force crosses zero.
     Feedforward,
+    /// Saturated at side s: the feedforward's share crosses the limit (s·u_ff = 1), where the
+    /// anti-windup's rate changes branch (`Model::integral_rate`).
+    WindupFeedforward,
+    /// Saturated with the feedforward past the limit: the feedback's share crosses zero
+    /// (s·(u_unsat − u_ff) = 0), where the anti-windup starts or stops pulling it back.
+    WindupFeedback,
     /// |v − v_trace| crosses the tolerance.
     Miss,
 }
@@ -135,6 +162,8 @@ impl RiderGuard {
             RiderGuard::SaturateLow => "saturate_low",
             RiderGuard::Unsaturate => "unsaturate",
             RiderGuard::Feedforward => "feedforward",
+            RiderGuard::WindupFeedforward => "windup_feedforward",
+            RiderGuard::WindupFeedback => "windup_feedback",
             RiderGuard::Miss => "trace_miss",
         }
     }
@@ -148,6 +177,10 @@ impl RiderGuard {
                 riding && ctx.rider.saturated == 0
             }
             RiderGuard::Unsaturate => riding && ctx.rider.saturated != 0,
+            RiderGuard::WindupFeedforward => riding && ctx.rider.saturated != 0 && m.winds_up(),
+            RiderGuard::WindupFeedback => {
+                riding && ctx.rider.saturated != 0 && ctx.rider.ff_beyond && m.winds_up()
+            }
             RiderGuard::Miss => cycle,
         }
     }
@@ -173,6 +206,14 @@ impl RiderGuard {
             RiderGuard::Unsaturate => f64::from(ctx.rider.saturated) * u - 1.0,
             RiderGuard::Feedforward if ctx.rider.ff_drive => r.ff_force,
             RiderGuard::Feedforward => -r.ff_force,
+            RiderGuard::WindupFeedforward => {
+                let past = f64::from(ctx.rider.saturated) * r.feedforward - 1.0;
+                if ctx.rider.ff_beyond { past } else { -past }
+            }
+            RiderGuard::WindupFeedback => {
+                let out = f64::from(ctx.rider.saturated) * (u - r.feedforward);
+                if ctx.rider.feedback_out { out } else { -out }
+            }
             RiderGuard::Miss => Self::miss(m, ctx, r.error.abs()),
         }
     }
@@ -193,6 +234,8 @@ impl RiderGuard {
             RiderGuard::SaturateLow => rider.saturated = -1,
             RiderGuard::Unsaturate => rider.saturated = 0,
             RiderGuard::Feedforward => rider.ff_drive = !before.ff_drive,
+            RiderGuard::WindupFeedforward => rider.ff_beyond = !before.ff_beyond,
+            RiderGuard::WindupFeedback => rider.feedback_out = !before.feedback_out,
             RiderGuard::Miss => {
                 rider.missing = !before.missing;
                 let tol = m.cycle().map_or(0.0, |c| m_s_to_km_h(c.trace_tolerance));
@@ -345,6 +388,14 @@ impl Model<'_> {
         }
         if fired != Some(RiderGuard::Pedal) {
             ctx.rider.braking = u < 0.0;
+        }
+        // The anti-windup's branch, from the side it saturates at (none while free).
+        let side = f64::from(ctx.rider.saturated);
+        if fired != Some(RiderGuard::WindupFeedforward) {
+            ctx.rider.ff_beyond = side * r.feedforward > 1.0;
+        }
+        if fired != Some(RiderGuard::WindupFeedback) {
+            ctx.rider.feedback_out = ctx.rider.ff_beyond && side * (u - r.feedforward) > 0.0;
         }
     }
 }

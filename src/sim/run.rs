@@ -436,6 +436,7 @@ impl Notes {
             rider: Reading {
                 unsaturated: f64::NAN,
                 ff_force: f64::NAN,
+                feedforward: f64::NAN,
                 error: f64::NAN,
             },
             dynamics_guard: f64::NAN,
@@ -2115,6 +2116,7 @@ mod tests {
             rider: Reading {
                 unsaturated: u,
                 ff_force: 0.0,
+                feedforward: 0.0,
                 error: 0.0,
             },
             dynamics_guard: -u,

@@ -3107,6 +3107,55 @@ fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
     assert_eq!(seen, [true; 3], "each side and between");
 }
 
+/// The windup's branch follows the values after a change of context, except the flag whose
+/// own guard just fired: with a 26.8 kg·m² input shaft the feedforward alone asks for more than
+/// full throttle while the gentle trace accelerates ahead (t = 5 s: u_ff = 1.43), so the rider saturates
+/// high with the feedforward past the limit; at 1 m/s with +100 m of error integrated the
+/// feedback pushes further past it (k_i·100 m ≈ 10 against kp·e ≈ −1.1), at 0.1 m/s with none
+/// it pulls off it (kp·e ≈ −0.11, still saturated at u ≈ 1.3).
+#[test]
+fn the_windup_branch_is_re_derived_unless_its_own_guard_fired() {
+    use super::guards::Guard;
+    use super::model::Model;
+    use super::rider::RiderGuard;
+    let (s, _dir) = cycle_scene(GENTLE, "[gearbox]\ninput_inertia_kg_m2 = 26.8\n");
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    let c = m.cycle().expect("a cycle");
+    let mut ctx = m.initial_ctx();
+    ctx.rider.hold = false;
+    ctx.rider.preview_segment = c.trace.acceleration_piece(5.0 + c.rider.preview);
+    for (v, integral, out) in [(1.0, 100.0, true), (0.1, 0.0, false)] {
+        let mut y = riding_at(&m, v);
+        y[super::state::OMEGA1] =
+            y[super::state::OMEGA2] / m.sys.gearbox.second_ratio * m.sys.gearbox.first_ratio;
+        y[super::state::ERROR_INTEGRAL] = integral;
+        let mut derived = ctx;
+        m.derive_rider(&mut derived, 5.0, &y, None);
+        let r = m.rider(&derived, 5.0, &y).expect("a rider");
+        assert!(r.feedforward > 1.0, "u_ff = {}", r.feedforward);
+        let d = derived.rider;
+        assert_eq!(
+            (d.saturated, d.ff_beyond, d.feedback_out),
+            (1, true, out),
+            "{d:?}"
+        );
+        let mut after = ctx;
+        let fired = Guard::Rider(RiderGuard::WindupFeedforward);
+        m.derive_rider(&mut after, 5.0, &y, Some(fired));
+        assert!(!after.rider.ff_beyond, "{:?}", after.rider);
+    }
+    let mut free = ctx;
+    free.rider.ff_beyond = true;
+    let y = riding_at(&m, 0.0);
+    let (s0, _d0) = cycle_scene(GENTLE, "");
+    let m0 = Model::new(&s0.system, s0.sim.tolerances.max_step);
+    m0.derive_rider(&mut free, 1.0, &y, None);
+    assert_eq!(
+        (free.rider.ff_beyond, free.rider.feedback_out),
+        (false, false)
+    );
+}
+
 /// A lock-up due with both shafts at rest is no slip turned round (the speeds match, at
 /// zero): it goes through the lock-up's own check, and with the shoes at rest the clutch holds
 /// nothing, so it slips the way the torque asks. Here the output is driven (a load of
@@ -3341,6 +3390,11 @@ fn the_riders_guards_set_what_they_say() {
     assert_eq!(fired(G::Unsaturate, saturated).saturated, 0);
     assert_eq!(fired(G::Pedal, ctx).braking, !free.braking);
     assert_eq!(fired(G::Feedforward, ctx).ff_drive, !free.ff_drive);
+    assert_eq!(fired(G::WindupFeedforward, ctx).ff_beyond, !free.ff_beyond);
+    assert_eq!(
+        fired(G::WindupFeedback, ctx).feedback_out,
+        !free.feedback_out
+    );
     for (g, changed) in [(G::SaturateHigh, high), (G::SaturateLow, low)] {
         let mut expect = free;
         expect.saturated = changed.saturated;
@@ -3798,12 +3852,17 @@ fn every_located_root_has_its_guard_at_zero() {
 /// beyond the limit; `Model::integral_rate`). Speed error e = 0.2 m/s throughout.
 /// * free: e = 0.2;
 /// * at full throttle, u_ff = 0.5, u_unsat = 1.4: e + (1 − 1.4)/(0.25·1) = 0.2 − 1.6 = −1.4;
-/// * at full brake with u_ff = −50 (a brake far too weak), u_unsat = −50.3: the excess
-///   −1·(−50.3 + 1) = 49.3, the feedback's share −1·(−50.3 + 50) = 0.3, within it, so
+/// * at full brake with u_ff = −50 (a brake far too weak: the windup branch past the limit),
+///   u_unsat = −50.3: the feedback's share −1·(−50.3 + 50) = 0.3 pushes past the limit, so
 ///   e − (−1)·0.3/0.25 = 0.2 + 1.2 = 1.4;
-/// * the same with u_unsat = −45 (the feedback pushes back off the limit): its share
-///   −1·(−45 + 50) = −5 clamps to 0, and the rate is e;
+/// * the same with u_unsat = −45 and the branch where the feedback pulls off the limit: the
+///   rate is e;
 /// * held at a stop: 0.
+///
+/// The branch is the context's, each continued past its boundary: at u_ff = −1 exactly (the
+/// boundary of the branch past the limit, u_unsat = −1.3) the plain rate 0.2 + (−1 + 1.3)/0.25
+/// = 1.4 and the feedback's share 0.2 − (−1)·(−1·(−1.3 + 1))/0.25 = 1.4 agree; at a share of
+/// zero (u_unsat = u_ff = −50) both branches past the limit give e.
 #[test]
 fn the_riders_integral_rate_by_hand() {
     use super::model::Model;
@@ -3824,23 +3883,67 @@ fn the_riders_integral_rate_by_hand() {
     };
     let mut ctx = m.initial_ctx();
     ctx.rider.hold = false;
-    let rate = |saturated: i8, r: &RiderOut| {
+    // (saturated, past the limit, feedback out)
+    let rate = |(saturated, beyond, out): (i8, bool, bool), r: &RiderOut| {
         let mut c = ctx;
         c.rider.saturated = saturated;
+        (c.rider.ff_beyond, c.rider.feedback_out) = (beyond, out);
         m.integral_rate(&c, r)
     };
     let close = |x: f64, want: f64| (x - want).abs() < 1e-12;
-    let free = rate(0, &out(0.3, 0.5, 0.5));
+    let free = rate((0, false, false), &out(0.3, 0.5, 0.5));
     assert!(close(free, 0.2), "free: {free}");
-    let high = rate(1, &out(0.5, 1.4, 1.0));
+    let high = rate((1, false, false), &out(0.5, 1.4, 1.0));
     assert!(close(high, -1.4), "full throttle: {high}");
-    let weak = rate(-1, &out(-50.0, -50.3, -1.0));
+    let weak = rate((-1, true, true), &out(-50.0, -50.3, -1.0));
     assert!(close(weak, 1.4), "a brake too weak: {weak}");
-    let back = rate(-1, &out(-50.0, -45.0, -1.0));
+    let back = rate((-1, true, false), &out(-50.0, -45.0, -1.0));
     assert!(close(back, 0.2), "feedback off the limit: {back}");
+    let edge = out(-1.0, -1.3, -1.0);
+    let (plain, share) = (
+        rate((-1, false, false), &edge),
+        rate((-1, true, true), &edge),
+    );
+    assert!(
+        close(plain, 1.4) && close(share, 1.4),
+        "at u_ff = −1: {plain}, {share}"
+    );
+    let nil = out(-50.0, -50.0, -1.0);
+    let (pulled, left) = (rate((-1, true, true), &nil), rate((-1, true, false), &nil));
+    assert!(
+        close(pulled, 0.2) && close(left, 0.2),
+        "at no share: {pulled}, {left}"
+    );
     ctx.rider.set_hold(true);
     let held = m.integral_rate(&ctx, &out(-50.0, -50.3, -1.0));
     assert_eq!(held, 0.0, "held at a stop");
+}
+
+/// The windup's branch is re-derived from the values after a change of context: saturated at
+/// full brake with the feedforward's share past −1 and the feedback pushing further, both flags
+/// are set; free, neither. A 26.8 kg·m² input shaft (39 t at the road in first gear) has the
+/// feedforward alone past full throttle while the trace accelerates, and WMTC part 1 in B with
+/// it (μ_s = 0.315) unsaturates at 461.9696 s with the share crossing 1 inside a 0.36 s step:
+/// with the branch read from the values at every evaluation, the rate's kink there put the
+/// unsaturation 0.25 ms late and every later event up to 5e-4 s off its 1e-12 reference
+/// (random overrides against their references, seed 41, 2026-12-25).
+#[test]
+fn the_windup_branch_is_a_located_crossing() {
+    let sets = [
+        "clutch.mu_static=0.3152223653249482",
+        "gearbox.input_inertia_kg_m2=26.79140592321545",
+        "sim.duration_s=540",
+    ];
+    let kinds = [EventKind::TraceMissStart, EventKind::TraceMissEnd];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_b.toml",
+        &sets,
+        &kinds,
+        (530.0, 540.0),
+        1e-6,
+    );
+    let end = t[1].iter().any(|&x| (x - 537.2725).abs() < 1e-4);
+    assert!(end, "{t:?}");
 }
 
 /// A slip that touches zero inside one step, between two slipping ends: with a rider of 23
@@ -4104,15 +4207,16 @@ fn the_ratio_the_rider_reads_is_clamped_by_mode() {
 }
 
 /// The rider's guards on its command and its feedforward (`COMMAND_GUARDS`) are each monotone
-/// in the command or in the feedforward force, so that the least of the four corners of a box
+/// in the command, the feedforward force or the feedforward's share, or (the windup's
+/// feedback) in the command less that share, so that the least of the four corners of a box
 /// of readings bounds them over the readings (what `Run::stage_dips` takes for granted):
 /// checked for random sets of ten readings, in every combination of the rider's pedal,
-/// saturation and feedforward side.
+/// saturation, feedforward side and windup branch.
 #[test]
 fn the_command_guards_are_bounded_by_their_readings_corners() {
     use crate::sim::guards::{COMMAND_GUARDS, Guard, PRECEDENCE};
     use crate::sim::model::Model;
-    use crate::sim::rider::Reading;
+    use crate::sim::rider::{Reading, RiderGuard};
     let mut uniform = uniform_draws(0x2545_f491_4f6c_dd1d_u64);
     let s = scene("wmtc_part1_config_a.toml");
     let m = Model::new(&s.system, s.sim.tolerances.max_step);
@@ -4120,38 +4224,44 @@ fn the_command_guards_are_bounded_by_their_readings_corners() {
     for braking in [false, true] {
         for saturated in [-1, 0, 1] {
             for ff_drive in [false, true] {
-                let mut ctx = m.initial_ctx();
-                (ctx.rider.braking, ctx.rider.saturated) = (braking, saturated);
-                ctx.rider.ff_drive = ff_drive;
-                for _ in 0..50 {
-                    let readings: Vec<Reading> = (0..10)
-                        .map(|_| Reading {
-                            unsaturated: uniform(-1.5, 1.5),
-                            ff_force: uniform(-300.0, 300.0),
-                            error: uniform(-1.0, 1.0),
-                        })
-                        .collect();
-                    let corners = Reading::corners(readings.iter());
-                    for k in COMMAND_GUARDS {
-                        let Guard::Rider(g) = PRECEDENCE[k] else {
-                            panic!("{k} is not a rider's guard");
-                        };
-                        let least = |rs: &[Reading]| {
-                            rs.iter()
-                                .map(|r| g.of(&m, &ctx, r))
-                                .fold(f64::INFINITY, f64::min)
-                        };
-                        let (bound, over) = (least(&corners), least(&readings));
-                        assert!(bound <= over, "{g:?}: corners {bound} above {over}");
-                        // The bound is a reading's own value for a guard of one variable.
-                        assert!(over - bound < 1e-12 * over.abs().max(1.0), "{g:?}");
-                        checked += 1;
+                for (ff_beyond, feedback_out) in [(false, false), (true, false), (true, true)] {
+                    let mut ctx = m.initial_ctx();
+                    (ctx.rider.braking, ctx.rider.saturated) = (braking, saturated);
+                    (ctx.rider.ff_beyond, ctx.rider.feedback_out) = (ff_beyond, feedback_out);
+                    ctx.rider.ff_drive = ff_drive;
+                    for _ in 0..20 {
+                        let readings: Vec<Reading> = (0..10)
+                            .map(|_| Reading {
+                                unsaturated: uniform(-1.5, 1.5),
+                                ff_force: uniform(-300.0, 300.0),
+                                feedforward: uniform(-1.5, 1.5),
+                                error: uniform(-1.0, 1.0),
+                            })
+                            .collect();
+                        let corners = Reading::corners(readings.iter());
+                        for k in COMMAND_GUARDS {
+                            let Guard::Rider(g) = PRECEDENCE[k] else {
+                                panic!("{k} is not a rider's guard");
+                            };
+                            let least = |rs: &[Reading]| {
+                                rs.iter()
+                                    .map(|r| g.of(&m, &ctx, r))
+                                    .fold(f64::INFINITY, f64::min)
+                            };
+                            let (bound, over) = (least(&corners), least(&readings));
+                            assert!(bound <= over, "{g:?}: corners {bound} above {over}");
+                            // The bound is a reading's own value for a guard of one variable.
+                            if g != RiderGuard::WindupFeedback {
+                                assert!(over - bound < 1e-12 * over.abs().max(1.0), "{g:?}");
+                            }
+                            checked += 1;
+                        }
                     }
                 }
             }
         }
     }
-    assert_eq!(checked, 2 * 3 * 2 * 50 * COMMAND_GUARDS.len());
+    assert_eq!(checked, 2 * 3 * 2 * 3 * 20 * COMMAND_GUARDS.len());
 }
 
 /// A dip of the upshift guard inside one step, read at its stages: WMTC part 1 in A with a
@@ -4573,6 +4683,8 @@ fn the_stage_guards_are_their_groups_each_once_in_order() {
         R::SaturateLow,
         R::Unsaturate,
         R::Feedforward,
+        R::WindupFeedforward,
+        R::WindupFeedback,
     ];
     assert_eq!(named(&COMMAND_GUARDS), commands.map(Guard::Rider));
     let dynamics = [D::BreakAway, D::Unhold].map(Guard::Drivetrain);
