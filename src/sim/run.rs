@@ -1093,7 +1093,7 @@ impl Run<'_> {
             &ctx,
             &step,
             (&mut lp.g0, &g1s),
-            (dips.as_ref(), grazes.as_ref()),
+            (dips.as_ref(), grazes.as_ref(), lp.stepper.inside_stages().0),
             (
                 &lp.spent,
                 lp.taken.filter(|&(t, _)| t == step.t0).map(|(_, g)| g),
@@ -1484,7 +1484,8 @@ impl Run<'_> {
     /// The guard just taken sits at its root, within rounding of zero: where it grazes zero
     /// (its slope there near nil) its dense output at the first fractions of the step is
     /// rounding, and a root search over the whole step can return that root again instead of
-    /// the next. Where it does (a root within [`ROOT_TOLERANCE_S`] of the start), the next root
+    /// the next; so can its mirror ([`Guard::mirror`]), which sits at zero there too. Where
+    /// either does (a root within [`ROOT_TOLERANCE_S`] of the start), the next root
     /// is sought as for a guard that starts at zero (16 samples, then halvings), past the one
     /// taken. (A trace miss's start at a 1.1 N·m wheel brake had its
     /// end put 3e-14 s after it, 0.105 s early, where the reference has it.)
@@ -1496,7 +1497,7 @@ impl Run<'_> {
         ctx: &Ctx,
         step: &Step<{ st::N }>,
         (g0, g1s): (&mut GuardValues, &GuardValues),
-        (dips, grazes): (Option<&StageDips>, Option<&Grazes>),
+        (dips, grazes, nodes): (Option<&StageDips>, Option<&Grazes>, &[f64]),
         (skip, taken): (&[Guard], Option<Guard>),
         mut trace: Option<&mut Vec<(f64, f64)>>,
     ) -> Option<(f64, Guard)> {
@@ -1522,7 +1523,7 @@ impl Run<'_> {
                 root_in(|s| guard_at(guard, s), bracket, step.h, at)
             };
             let mut t_root = step.t0 + root(bracket) * step.h;
-            if taken == Some(guard)
+            if taken.is_some_and(|g| g == guard || g.mirror() == guard)
                 && t_root - step.t0 <= ROOT_TOLERANCE_S
                 && let Some(Crossing::Within(a, b)) =
                     crossing(0.0, bracket.1, |s| guard_at(guard, s))
@@ -1554,17 +1555,30 @@ impl Run<'_> {
             locate(&mut first, &mut trace, guard, bracket);
         }
         // A dip a stage saw, where the dense output confirms it at the stage's node: the
-        // guard crossed between the step's start and that node.
+        // guard crossed between the step's start and that node. A stage's state is of lower
+        // order than the dense output, so the first node to see a shallow dip may be one
+        // that the dense output puts just above zero while later nodes are well below it: the
+        // later nodes are then read on the dense output too, and the earliest at or below
+        // zero is the dip's (WMTC part 1 in A with 83 times the default integral gain let go
+        // of the throttle for 40 ms from 314.516 s inside one 0.14 s step: its first stage
+        // read u = −2.9e-5 where the dense output has +2.3e-5, and the brake was lost).
         for (&s_dip, k) in dips.into_iter().flatten().zip(STAGE_GUARDS) {
             let guard = PRECEDENCE[k];
             if !s_dip.is_finite() || skip.contains(&guard) {
                 continue;
             }
-            let at_dip = guard_at(guard, s_dip);
-            if at_dip > 0.0 {
-                continue;
+            let mut dip = (s_dip, guard_at(guard, s_dip));
+            if dip.1 > 0.0 {
+                let later = nodes.iter().filter(|&&c| c > s_dip);
+                let below = later
+                    .map(|&c| (c, guard_at(guard, c)))
+                    .filter(|d| d.1 <= 0.0);
+                match below.min_by(|a, b| a.0.total_cmp(&b.0)) {
+                    Some(d) => dip = d,
+                    None => continue,
+                }
             }
-            let bracket = ((0.0, g0[k]), (s_dip, at_dip));
+            let bracket = ((0.0, g0[k]), dip);
             locate(&mut first, &mut trace, guard, bracket);
         }
         // A graze of the trace miss between two samples ([`Run::miss_grazes`]): where the

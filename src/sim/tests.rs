@@ -4264,6 +4264,59 @@ fn the_command_guards_are_bounded_by_their_readings_corners() {
     assert_eq!(checked, 2 * 3 * 2 * 3 * 20 * COMMAND_GUARDS.len());
 }
 
+/// The first stage to see a shallow dip of the rider's command may be one the dense output
+/// puts just above zero (a stage's state is of lower order): the later nodes are read on the
+/// dense output too. WMTC part 1 in A with 83 times the default integral gain and air 7.6
+/// times as dense lets go of the throttle for 40 ms from 314.516 s inside one 0.14 s step
+/// while shifting; its first stage read u = −2.9e-5 where the dense output has +2.3e-5, the
+/// brake was lost, and the downshift at 314.973 s came 0.25 ms after its 1e-12 reference's
+/// (random overrides against their references, seed 41, 2026-12-25).
+#[test]
+fn a_dip_is_taken_from_the_first_node_the_dense_output_confirms() {
+    let sets = [
+        "load.driver_ki_per_m=8.32448265754278",
+        "load.air_density_kg_m3=7.575251616758063",
+        "sim.duration_s=316",
+    ];
+    let kinds = [EventKind::UpshiftStart, EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_a.toml",
+        &sets,
+        &kinds,
+        (313.0, 316.0),
+        1e-6,
+    );
+    assert!(t[1].iter().any(|&x| (x - 314.97296).abs() < 1e-4), "{t:?}");
+}
+
+/// The mirror of the guard just taken sits at zero too (a one-way clutch that released has no
+/// overrun yet), and where it grazes zero a root search over the next step can return the start
+/// again: it is sought past it, as the taken guard is. WMTC part 1 in B with no lining gap and
+/// 54 times the default integral gain starts an upshift at 111.2900 s that lasts until its
+/// downshift at 111.4234 s, as its 1e-12 reference does; the ride had downshifted 1e-13 s after
+/// the upshift and upshifted again 1e-12 s after that (random overrides against their
+/// references, seed 43, 2026-12-25). The upshift grazes its root: its time is within 1.4e-6 s
+/// of the reference's.
+#[test]
+fn the_mirror_of_the_guard_just_taken_is_sought_past_it() {
+    let sets = [
+        "wear.specific_wear_mm3_per_j=6.435463608934115e-05",
+        "clutch.lining_gap_mm=0",
+        "load.driver_ki_per_m=5.366015337169352",
+        "sim.duration_s=112",
+    ];
+    let kinds = [EventKind::UpshiftStart, EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part1_config_b.toml",
+        &sets,
+        &kinds,
+        (111.2, 111.5),
+        1e-5,
+    );
+    assert_eq!((t[0].len(), t[1].len()), (1, 1), "{t:?}");
+    assert!((t[1][0] - 111.42342).abs() < 1e-4, "{t:?}");
+}
+
 /// A dip of the upshift guard inside one step, read at its stages: WMTC part 1 in A with a
 /// rider of 21 times the default integral gain (2.06 per m), air 8.5 times as dense and a
 /// 100 km/h trace tolerance starts an upshift at 238.07 s and downshifts 0.33 s later, as its
