@@ -3107,6 +3107,40 @@ fn the_pedal_is_re_derived_unless_its_own_guard_fired() {
     assert_eq!(seen, [true; 3], "each side and between");
 }
 
+/// The anti-windup's guards watch only what can change its branch: the one on the feedforward's
+/// share while the rider rides saturated with an integral that winds (k_i > 0), the one on the
+/// feedback's share only with the feedforward past the limit; neither while free, held at a
+/// stop, or with k_i = 0 (the rate is then e in every branch).
+#[test]
+fn the_windup_guards_are_armed_only_where_the_branch_matters() {
+    use super::model::Model;
+    use super::rider::RiderGuard as G;
+    for ki in [0.0, 0.1] {
+        let s = with_sets(
+            "wmtc_part1_config_a.toml",
+            &[&format!("load.driver_ki_per_m={ki}")],
+        );
+        let m = Model::new(&s.system, s.sim.tolerances.max_step);
+        for hold in [false, true] {
+            for saturated in [-1, 0, 1] {
+                for ff_beyond in [false, true] {
+                    let mut ctx = m.initial_ctx();
+                    ctx.rider.hold = hold;
+                    (ctx.rider.saturated, ctx.rider.ff_beyond) = (saturated, ff_beyond);
+                    let armed = !hold && saturated != 0 && ki > 0.0;
+                    let what = format!("k_i {ki}, hold {hold}, sat {saturated}, {ff_beyond}");
+                    assert_eq!(G::WindupFeedforward.active(&m, &ctx), armed, "{what}");
+                    assert_eq!(
+                        G::WindupFeedback.active(&m, &ctx),
+                        armed && ff_beyond,
+                        "{what}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// The windup's branch follows the values after a change of context, except the flag whose
 /// own guard just fired: with a 26.8 kg·m² input shaft the feedforward alone asks for more than
 /// full throttle while the gentle trace accelerates ahead (t = 5 s: u_ff = 1.43), so the rider saturates
