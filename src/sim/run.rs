@@ -383,6 +383,44 @@ fn graze_stretches(
     (out.n > 0).then_some(out)
 }
 
+/// What the looks inside a step found for [`Run::first_crossing`]: the stages' dips
+/// ([`Run::stage_dips`]), the trace miss's stretches that may graze zero ([`Run::miss_grazes`]),
+/// a guard of the dynamics leaning towards zero ([`leaning_stretch`]), and the stepper's nodes.
+#[derive(Clone, Copy)]
+struct Inside<'a> {
+    dips: Option<&'a StageDips>,
+    grazes: Option<&'a Grazes>,
+    lean: Option<Lean>,
+    nodes: &'static [f64],
+}
+
+/// A guard of the dynamics (the break-away, the unhold) whose least sample over a step leans
+/// towards zero ([`leaning_stretch`]): its place `k` in [`PRECEDENCE`] and the stretch, as
+/// fractions of the step, that the dense output is searched over.
+#[derive(Debug, Clone, Copy)]
+struct Lean {
+    k: usize,
+    stretch: (f64, f64),
+}
+
+/// Where the least of a guard's samples `(s, g)` over a step (its ends and its inside stages,
+/// all above zero) is nearer zero than it is below the higher of its two neighbours in time, a
+/// dip to zero and back may lie between those neighbours: that stretch. This is a heuristic, not
+/// a bound (the guards of the dynamics have no rate at the samples to bound a dip with, as the
+/// trace miss has): it takes the dips that the samples show as a low point, the one between
+/// the 8(5,3) pair's nodes at 0.33 and 0.6 of a step included.
+fn leaning_stretch(samples: &mut [(f64, f64)]) -> Option<(f64, f64)> {
+    samples.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let least = (samples.iter().enumerate()).min_by(|a, b| a.1.1.total_cmp(&b.1.1));
+    let (i, &(_, g)) = least?;
+    if g <= 0.0 || g.is_nan() {
+        return None;
+    }
+    let (lo, hi) = (i.saturating_sub(1), (i + 1).min(samples.len() - 1));
+    let rise = samples[lo].1.max(samples[hi].1) - g;
+    (g < rise).then_some((samples[lo].0, samples[hi].0))
+}
+
 /// The first point of [a, b] that golden-section search for the least value of `g` finds at or
 /// below zero, within `iterations` (each narrows the bracket by 0.618).
 fn golden_dip(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> Option<f64> {
@@ -1051,7 +1089,7 @@ impl Run<'_> {
             self.within_step_limit(lp)?;
             return Ok(None);
         }
-        let dips = self.stage_dips(&ctx, lp, (&g1s, &step));
+        let (dips, lean) = self.stage_dips(&ctx, lp, (&g1s, &step));
         let miss_seen = dips.is_some_and(|d| d[MISS_SLOT].is_finite());
         let grazes = (!miss_seen)
             .then(|| self.miss_grazes(&ctx, lp, (&g1s, &step)))
@@ -1080,6 +1118,7 @@ impl Run<'_> {
             || crosses
             || dips.is_some()
             || grazes.is_some()
+            || lean.is_some()
             || turns.any()
         {
             lp.stepper.dense(&mut f, &mut step);
@@ -1093,7 +1132,12 @@ impl Run<'_> {
             &ctx,
             &step,
             (&mut lp.g0, &g1s),
-            (dips.as_ref(), grazes.as_ref(), lp.stepper.inside_stages().0),
+            &Inside {
+                dips: dips.as_ref(),
+                grazes: grazes.as_ref(),
+                lean,
+                nodes: lp.stepper.inside_stages().0,
+            },
             (
                 &lp.spent,
                 lp.taken.filter(|&(t, _)| t == step.t0).map(|(_, g)| g),
@@ -1309,7 +1353,7 @@ impl Run<'_> {
         ctx: &Ctx,
         lp: &Loop,
         (g1, step): (&GuardValues, &Step<{ st::N }>),
-    ) -> Option<StageDips> {
+    ) -> (Option<StageDips>, Option<Lean>) {
         let (g0, y1) = (&lp.g0, &step.y1);
         // The box of the stages' speeds. Each guard is concave in the speeds, so its least
         // value over the box, at a corner, bounds its values at the stages from below.
@@ -1337,6 +1381,7 @@ impl Run<'_> {
             }
         };
         let armed = |k: usize| g0[k].is_finite() && g0[k] > 0.0 && g1[k] > 0.0;
+        let mut lean = None;
         for j in SPEED_GUARDS {
             if !(g0[j] > 0.0 && g0[j] <= reach.0 && g1[j] > 0.0 && g1[j] <= reach.1) {
                 continue;
@@ -1393,12 +1438,26 @@ impl Run<'_> {
                 mark(k, earliest_at_or_below_zero(nodes, &noted, at));
             }
             // The guard of the dynamics armed in this mode (one at most) is the value noted.
+            // Where no stage reads it at or below zero but its least sample leans towards
+            // zero, the stretch around that sample is searched on the dense output
+            // ([`leaning_stretch`]).
             for k in DYNAMICS_GUARDS.into_iter().filter(|&k| dynamics_armed(k)) {
                 let at = |n: &Option<Noted>| n.map_or(f64::INFINITY, |n| n.dynamics_guard);
-                mark(k, earliest_at_or_below_zero(nodes, &noted, at));
+                let dip = earliest_at_or_below_zero(nodes, &noted, at);
+                mark(k, dip);
+                if dip.is_none() {
+                    let mut samples = [(0.0, 0.0); MAX_SAMPLES];
+                    (samples[0], samples[1]) = ((0.0, g0[k]), (1.0, g1[k]));
+                    let inside = nodes.iter().zip(&noted).map(|(&c, n)| (c, at(n)));
+                    for (sample, x) in samples[2..].iter_mut().zip(inside) {
+                        *sample = x;
+                    }
+                    let leaning = leaning_stretch(&mut samples[..nodes.len() + 2]);
+                    lean = lean.or(leaning.map(|stretch| Lean { k, stretch }));
+                }
             }
         }
-        dips
+        (dips, lean)
     }
 
     /// The stretches of a step where the trace miss may dip to zero and back between two of
@@ -1497,11 +1556,17 @@ impl Run<'_> {
         ctx: &Ctx,
         step: &Step<{ st::N }>,
         (g0, g1s): (&mut GuardValues, &GuardValues),
-        (dips, grazes, nodes): (Option<&StageDips>, Option<&Grazes>, &[f64]),
+        inside: &Inside,
         (skip, taken): (&[Guard], Option<Guard>),
         mut trace: Option<&mut Vec<(f64, f64)>>,
     ) -> Option<(f64, Guard)> {
         let m = &self.model;
+        let Inside {
+            dips,
+            grazes,
+            lean,
+            nodes,
+        } = *inside;
         let mut first: Option<(f64, Guard)> = None;
         let mut iterations = Vec::new();
         // A guard's value at the fraction s of the step, from its dense output.
@@ -1593,6 +1658,15 @@ impl Run<'_> {
                 let bracket = ((0.0, g0[MISS]), (s, guard_at(miss, s)));
                 locate(&mut first, &mut trace, miss, bracket);
             }
+        }
+        // A guard of the dynamics whose least sample leans towards zero ([`leaning_stretch`]):
+        // where the dense output's least value around it is at or below zero, it is a dip too.
+        if let Some(Lean { k, stretch: (a, b) }) = lean
+            && !skip.contains(&PRECEDENCE[k])
+            && let Some(s) = golden_dip(|s| guard_at(PRECEDENCE[k], s), a, b, GRAZE_ITERATIONS)
+        {
+            let bracket = ((0.0, g0[k]), (s, guard_at(PRECEDENCE[k], s)));
+            locate(&mut first, &mut trace, PRECEDENCE[k], bracket);
         }
         // A guard above zero at both ends may still dip below it inside the step (the rider's
         // command off its limit and back within one step). Where another guard cuts the step
@@ -2038,6 +2112,34 @@ mod tests {
         assert!(may_graze((1.0 / 64.0, 0.5), (0.0155, 0.2), ds, h));
         assert!(!may_graze((1.0 / 64.0, 0.5), (1.0 / 64.0, 0.5), ds, h));
         assert!(!may_graze((1.0 / 256.0, 0.0), (1.0 / 256.0, 0.0), ds, h));
+    }
+
+    /// The stretch around the least sample where it is nearer zero than below its higher
+    /// neighbour, whatever order the samples come in (stages are not in time order): the
+    /// break-away of a WMTC ride that dipped 7.9e-3 N·m below zero between stages at 0.333 and
+    /// 0.6 of its step sampled 0.0106 and 0.0086 there and 0.024 at 0.651, so the stretch is
+    /// (0.333, 0.651); a guard that stays near 1 has none, nor one a sample already puts at
+    /// zero; a least sample at the step's start leans into the first stretch.
+    #[test]
+    fn a_guard_leaning_towards_zero_is_searched_around_its_least_sample() {
+        let mut ride = [
+            (1.0, 0.2),
+            (0.6, 0.0086),
+            (0.0, 1.0),
+            (0.6513, 0.024),
+            (0.3333, 0.0106),
+        ];
+        assert_eq!(leaning_stretch(&mut ride), Some((0.3333, 0.6513)));
+        assert_eq!(
+            leaning_stretch(&mut [(0.0, 1.0), (0.5, 0.9), (1.0, 1.0)]),
+            None
+        );
+        assert_eq!(
+            leaning_stretch(&mut [(0.0, 1.0), (0.5, 0.0), (1.0, 1.0)]),
+            None
+        );
+        let start = leaning_stretch(&mut [(0.5, 0.5), (0.0, 0.01), (1.0, 1.0)]);
+        assert_eq!(start, Some((0.0, 0.5)));
     }
 
     /// Golden-section search finds a dip of (s − 0.3)² − w² below zero on [0, 1] for a half

@@ -4351,6 +4351,30 @@ fn the_mirror_of_the_guard_just_taken_is_sought_past_it() {
     assert!((t[1][0] - 111.42342).abs() < 1e-4, "{t:?}");
 }
 
+/// A dip of a guard of the dynamics between two stages, none of which sees it: WMTC part 2 in
+/// B with 55 times the default integral gain and a 0.21 kg·m² rear wheel asks past the static
+/// capacity for 27 ms from 187.4449 s, by up to 7.9e-3 N·m, between the stages at 0.33 and 0.6
+/// of a 0.136 s step; its least sample leans towards zero (`leaning_stretch`), the dense output
+/// is searched there, and it breaks away and downshifts as its 1e-12 reference does. It had
+/// stayed locked (random overrides against their references, seed 44, 2026-12-25).
+#[test]
+fn a_break_away_between_two_stages_is_found() {
+    let sets = [
+        "load.rear_wheel_inertia_kg_m2=0.20962365170551736",
+        "load.driver_ki_per_m=9.940773852021273",
+        "sim.duration_s=188",
+    ];
+    let kinds = [EventKind::BreakAway, EventKind::Downshift];
+    let t = events_as_the_reference(
+        "wmtc_part2_config_b.toml",
+        &sets,
+        &kinds,
+        (187.0, 188.0),
+        1e-6,
+    );
+    assert!(t[0].iter().any(|&x| (x - 187.44491).abs() < 1e-4), "{t:?}");
+}
+
 /// A dip of the upshift guard inside one step, read at its stages: WMTC part 1 in A with a
 /// rider of 21 times the default integral gain (2.06 per m), air 8.5 times as dense and a
 /// 100 km/h trace tolerance starts an upshift at 238.07 s and downshifts 0.33 s later, as its
