@@ -424,34 +424,8 @@ fn leaning_stretch(samples: &mut [(f64, f64)]) -> Option<(f64, f64)> {
 /// The first point of [a, b] that golden-section search for the least value of `g` finds at or
 /// below zero, within `iterations` (each narrows the bracket by 0.618).
 fn golden_dip(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> Option<f64> {
-    const INV_PHI: f64 = 0.618_033_988_749_894_9;
-    let (mut lo, mut hi) = (a, b);
-    let mut x1 = hi - INV_PHI * (hi - lo);
-    let mut x2 = lo + INV_PHI * (hi - lo);
-    let (mut g1, mut g2) = (g(x1), g(x2));
-    for _ in 0..iterations {
-        if g1 <= 0.0 {
-            return Some(x1);
-        }
-        if g2 <= 0.0 {
-            return Some(x2);
-        }
-        if g1 > g2 {
-            lo = x1;
-            (x1, g1) = (x2, g2);
-            x2 = lo + INV_PHI * (hi - lo);
-            g2 = g(x2);
-        } else {
-            hi = x2;
-            (x2, g2) = (x1, g1);
-            x1 = hi - INV_PHI * (hi - lo);
-            g1 = g(x1);
-        }
-    }
-    [(x1, g1), (x2, g2)]
-        .into_iter()
-        .find(|&(_, g)| g <= 0.0)
-        .map(|(x, _)| x)
+    let probes = golden(|s| -g(s), (a, b), iterations, |v| v >= 0.0);
+    probes.into_iter().find(|&(_, v)| v >= 0.0).map(|(x, _)| x)
 }
 
 /// What the guards read of the rider's command and of the dynamics ([`Noted`]) at the latest
@@ -567,27 +541,41 @@ fn interface_max(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 }
 
 fn golden_max(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> f64 {
+    let [(_, g1), (_, g2)] = golden(g, (a, b), iterations, |_| false);
+    g1.max(g2)
+}
+
+/// Golden-section search towards the largest value of `g` on [a, b]: `iterations` narrowings
+/// of the bracket by 0.618, or fewer where `done` accepts a probe's value (read at the start of
+/// each); its last two probes (x, g(x)).
+fn golden(
+    g: impl Fn(f64) -> f64,
+    (a, b): (f64, f64),
+    iterations: usize,
+    done: impl Fn(f64) -> bool,
+) -> [(f64, f64); 2] {
     const INV_PHI: f64 = 0.618_033_988_749_894_9;
     let (mut lo, mut hi) = (a, b);
     let mut x1 = hi - INV_PHI * (hi - lo);
     let mut x2 = lo + INV_PHI * (hi - lo);
     let (mut g1, mut g2) = (g(x1), g(x2));
     for _ in 0..iterations {
+        if done(g1) || done(g2) {
+            break;
+        }
         if g1 < g2 {
             lo = x1;
-            x1 = x2;
-            g1 = g2;
+            (x1, g1) = (x2, g2);
             x2 = lo + INV_PHI * (hi - lo);
             g2 = g(x2);
         } else {
             hi = x2;
-            x2 = x1;
-            g2 = g1;
+            (x2, g2) = (x1, g1);
             x1 = hi - INV_PHI * (hi - lo);
             g1 = g(x1);
         }
     }
-    g1.max(g2)
+    [(x1, g1), (x2, g2)]
 }
 
 /// The second derivative at both ends of the cubic through (0, q0) and (h, q1) with slopes p0
