@@ -342,9 +342,10 @@ const MAX_SAMPLES: usize = 16;
 /// The golden-section iterations of a graze's search: the bracket to 4e-9 of the stretch.
 const GRAZE_ITERATIONS: usize = 40;
 
-/// The trace miss's place among [`STAGE_GUARDS`] (its dips in [`StageDips`]).
-const MISS_SLOT: usize = SPEED_GUARDS.len();
-const _: () = assert!(STAGE_GUARDS[MISS_SLOT] == MISS);
+const _: () = assert!(
+    MAX_SAMPLES >= 2 + 13,
+    "the ends and Verner's 13 inside stages"
+);
 
 /// Whether the trace miss can reach zero between two samples `(s, g, |ė|)` a fraction `ds`
 /// of a step of `h` s apart (g the guard, ė the speed error's rate there, m/s²). The guard
@@ -403,22 +404,23 @@ struct Lean {
     stretch: (f64, f64),
 }
 
-/// Where the least of a guard's samples `(s, g)` over a step (its ends and its inside stages,
-/// all above zero) is nearer zero than it is below the higher of its two neighbours in time, a
-/// dip to zero and back may lie between those neighbours: that stretch. This is a heuristic, not
-/// a bound (the guards of the dynamics have no rate at the samples to bound a dip with, as the
-/// trace miss has): it takes the dips that the samples show as a low point, the one between
-/// the 8(5,3) pair's nodes at 0.33 and 0.6 of a step included.
+/// Where the least of a guard's samples `(s, g)` over a step (its ends and its inside stages)
+/// is one inside the step, nearer zero than it is below the higher of its two neighbours in
+/// time, a dip to zero and back may lie between those neighbours: that stretch. This is a
+/// heuristic, not a bound (the guards of the dynamics have no rate at the samples to bound a
+/// dip with, as the trace miss has): it takes the dips that the samples show as a low point,
+/// the one between the 8(5,3) pair's nodes at 0.33 and 0.6 of a step included, and a stage's
+/// own dip below zero that the dense output does not confirm at the nodes. A least sample at
+/// an end is a guard that falls or rises through the step, not a low point inside it.
 fn leaning_stretch(samples: &mut [(f64, f64)]) -> Option<(f64, f64)> {
     samples.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let least = (samples.iter().enumerate()).min_by(|a, b| a.1.1.total_cmp(&b.1.1));
     let (i, &(_, g)) = least?;
-    if g <= 0.0 || g.is_nan() {
+    if i == 0 || i + 1 == samples.len() || g.is_nan() {
         return None;
     }
-    let (lo, hi) = (i.saturating_sub(1), (i + 1).min(samples.len() - 1));
-    let rise = samples[lo].1.max(samples[hi].1) - g;
-    (g < rise).then_some((samples[lo].0, samples[hi].0))
+    let rise = samples[i - 1].1.max(samples[i + 1].1) - g;
+    (g < rise).then_some((samples[i - 1].0, samples[i + 1].0))
 }
 
 /// The first point of [a, b] that golden-section search for the least value of `g` finds at or
@@ -1078,10 +1080,9 @@ impl Run<'_> {
             return Ok(None);
         }
         let (dips, lean) = self.stage_dips(&ctx, lp, (&g1s, &step));
-        let miss_seen = dips.is_some_and(|d| d[MISS_SLOT].is_finite());
-        let grazes = (!miss_seen)
-            .then(|| self.miss_grazes(&ctx, lp, (&g1s, &step)))
-            .flatten();
+        // Also where a stage saw the miss at or below zero: the dense output may not confirm
+        // it at the nodes, and the dip is then sought between the samples.
+        let grazes = self.miss_grazes(&ctx, lp, (&g1s, &step));
         self.steps += 1;
         self.within_step_limit(lp)?;
         // A thermal node that turns from warming to cooling within the step peaks inside it;
@@ -1426,23 +1427,20 @@ impl Run<'_> {
                 mark(k, earliest_at_or_below_zero(nodes, &noted, at));
             }
             // The guard of the dynamics armed in this mode (one at most) is the value noted.
-            // Where no stage reads it at or below zero but its least sample leans towards
-            // zero, the stretch around that sample is searched on the dense output
-            // ([`leaning_stretch`]).
+            // Where its least sample leans towards zero, the stretch around that sample is
+            // searched on the dense output too ([`leaning_stretch`]): a dip no stage shows, or
+            // one a stage shows that the dense output does not confirm at the nodes.
             for k in DYNAMICS_GUARDS.into_iter().filter(|&k| dynamics_armed(k)) {
                 let at = |n: &Option<Noted>| n.map_or(f64::INFINITY, |n| n.dynamics_guard);
-                let dip = earliest_at_or_below_zero(nodes, &noted, at);
-                mark(k, dip);
-                if dip.is_none() {
-                    let mut samples = [(0.0, 0.0); MAX_SAMPLES];
-                    (samples[0], samples[1]) = ((0.0, g0[k]), (1.0, g1[k]));
-                    let inside = nodes.iter().zip(&noted).map(|(&c, n)| (c, at(n)));
-                    for (sample, x) in samples[2..].iter_mut().zip(inside) {
-                        *sample = x;
-                    }
-                    let leaning = leaning_stretch(&mut samples[..nodes.len() + 2]);
-                    lean = lean.or(leaning.map(|stretch| Lean { k, stretch }));
+                mark(k, earliest_at_or_below_zero(nodes, &noted, at));
+                let mut samples = [(0.0, 0.0); MAX_SAMPLES];
+                (samples[0], samples[1]) = ((0.0, g0[k]), (1.0, g1[k]));
+                let inside = nodes.iter().zip(&noted).map(|(&c, n)| (c, at(n)));
+                for (sample, x) in samples[2..].iter_mut().zip(inside) {
+                    *sample = x;
                 }
+                let leaning = leaning_stretch(&mut samples[..nodes.len() + 2]);
+                lean = lean.or(leaning.map(|stretch| Lean { k, stretch }));
             }
         }
         (dips, lean)
@@ -1483,8 +1481,9 @@ impl Run<'_> {
         let (nodes, stages) = lp.stepper.inside_stages();
         // The least sample and the fastest rate, from the stages' extremes: the guard is
         // monotone in e², the rate's magnitude largest at an extreme of ω̇2.
-        // (Comparisons rather than `f64::min`, which also orders NaN: a NaN here only leaves
-        // the extremes as they were, and the test below false.)
+        // (Comparisons rather than `f64::min`, which also orders NaN, and costs twice as much
+        // here: a NaN only leaves the extremes as they were, and a stretch with one fails
+        // `may_graze`.)
         let (mut e2, mut a2) = ((f64::INFINITY, 0.0), (lp.f0[st::OMEGA2], lp.f0[st::OMEGA2]));
         let extend = |(lo, hi): &mut (f64, f64), x: f64| {
             if x < *lo {
@@ -2080,12 +2079,6 @@ mod tests {
         );
     }
 
-    /// The cubic's maximum by hand: 1 + 4s − 4s² (values 1 and 1, slopes 4 and −4; no cubic
-    /// term) peaks at s = ½ with 2; −2s³ + s² + s (values 0 and 0, slopes 1 and −3) where
-    /// −6s² + 2s + 1 = 0, s = (1 + √7)/6; a cubic that only rises has its end; s³ − 3s²/2 + s
-    /// (slopes 1 and 1, H' = 3s² − 3s + 1 > 0) has no turning point; 4s³ − 6s² + 1 turns at
-    /// s = 0 and 1 only (its end values). Near a symmetric peak (slopes ±1 to an ulp, where
-    /// H' = a·s² + b·s + 1 has a at rounding size) the rise is still ¼ of the slope.
     /// A quadratic dip of the error between two samples 1/32 s apart (an eighth of a quarter
     /// second's step), its rate ė running from +0.5 to −0.5 m/s², rises 0.5·(1/64)/2 = 1/256
     /// m/s from either sample to its vertex: a guard 1/256 above zero at both samples reaches
@@ -2106,8 +2099,9 @@ mod tests {
     /// neighbour, whatever order the samples come in (stages are not in time order): the
     /// break-away of a WMTC ride that dipped 7.9e-3 N·m below zero between stages at 0.333 and
     /// 0.6 of its step sampled 0.0106 and 0.0086 there and 0.024 at 0.651, so the stretch is
-    /// (0.333, 0.651); a guard that stays near 1 has none, nor one a sample already puts at
-    /// zero; a least sample at the step's start leans into the first stretch.
+    /// (0.333, 0.651); a guard that stays near 1 has none; a stage's own sample at or below
+    /// zero leans (the dense output may not confirm it at the node); a least sample at the
+    /// step's start or end does not (the guard falls or rises through the step).
     #[test]
     fn a_guard_leaning_towards_zero_is_searched_around_its_least_sample() {
         let mut ride = [
@@ -2122,16 +2116,20 @@ mod tests {
             leaning_stretch(&mut [(0.0, 1.0), (0.5, 0.9), (1.0, 1.0)]),
             None
         );
+        let seen = leaning_stretch(&mut [(0.0, 1.0), (0.5, -1e-5), (1.0, 1.0)]);
+        assert_eq!(seen, Some((0.0, 1.0)));
         assert_eq!(
-            leaning_stretch(&mut [(0.0, 1.0), (0.5, 0.0), (1.0, 1.0)]),
+            leaning_stretch(&mut [(0.5, 0.5), (0.0, 0.01), (1.0, 1.0)]),
             None
         );
-        let start = leaning_stretch(&mut [(0.5, 0.5), (0.0, 0.01), (1.0, 1.0)]);
-        assert_eq!(start, Some((0.0, 0.5)));
+        assert_eq!(
+            leaning_stretch(&mut [(0.5, 0.5), (1.0, 0.01), (0.0, 1.0)]),
+            None
+        );
     }
 
     /// Golden-section search finds a dip of (s − 0.3)² − w² below zero on [0, 1] for a half
-    /// width w of 1e-3 and of 1e-7 (33 iterations narrow the bracket to 1.3e-7), at a point
+    /// width w of 1e-3 and of 1e-7 (its 40 iterations narrow the bracket to 4e-9), at a point
     /// within it, and nothing where the parabola stays above zero or the dip is outside.
     #[test]
     fn golden_search_finds_a_narrow_dip() {
@@ -2149,6 +2147,12 @@ mod tests {
         assert_eq!(golden_dip(outside, 0.0, 1.0, GRAZE_ITERATIONS), None);
     }
 
+    /// The cubic's maximum by hand: 1 + 4s − 4s² (values 1 and 1, slopes 4 and −4; no cubic
+    /// term) peaks at s = ½ with 2; −2s³ + s² + s (values 0 and 0, slopes 1 and −3) where
+    /// −6s² + 2s + 1 = 0, s = (1 + √7)/6; a cubic that only rises has its end; s³ − 3s²/2 + s
+    /// (slopes 1 and 1, H' = 3s² − 3s + 1 > 0) has no turning point; 4s³ − 6s² + 1 turns at
+    /// s = 0 and 1 only (its end values). Near a symmetric peak (slopes ±1 to an ulp, where
+    /// H' = a·s² + b·s + 1 has a at rounding size) the rise is still ¼ of the slope.
     #[test]
     fn the_cubics_maximum_is_its_derivatives_root_or_an_end() {
         assert!((hermite_max(1.0, 1.0, 4.0, -4.0) - 2.0).abs() < 1e-15);

@@ -3177,6 +3177,11 @@ fn the_windup_branch_is_re_derived_unless_its_own_guard_fired() {
         let fired = Guard::Rider(RiderGuard::WindupFeedforward);
         m.derive_rider(&mut after, 5.0, &y, Some(fired));
         assert!(!after.rider.ff_beyond, "{:?}", after.rider);
+        let mut after = ctx;
+        after.rider.feedback_out = !out;
+        let fired = Guard::Rider(RiderGuard::WindupFeedback);
+        m.derive_rider(&mut after, 5.0, &y, Some(fired));
+        assert_eq!(after.rider.feedback_out, !out, "{:?}", after.rider);
     }
     let mut free = ctx;
     free.rider.ff_beyond = true;
@@ -3953,14 +3958,15 @@ fn the_riders_integral_rate_by_hand() {
     assert_eq!(held, 0.0, "held at a stop");
 }
 
-/// The windup's branch is re-derived from the values after a change of context: saturated at
-/// full brake with the feedforward's share past −1 and the feedback pushing further, both flags
-/// are set; free, neither. A 26.8 kg·m² input shaft (39 t at the road in first gear) has the
-/// feedforward alone past full throttle while the trace accelerates, and WMTC part 1 in B with
-/// it (μ_s = 0.315) unsaturates at 461.9696 s with the share crossing 1 inside a 0.36 s step:
-/// with the branch read from the values at every evaluation, the rate's kink there put the
-/// unsaturation 0.25 ms late and every later event up to 5e-4 s off its 1e-12 reference
-/// (random overrides against their references, seed 41, 2026-12-25).
+/// The anti-windup's branch is a located crossing, not read from the values at every
+/// evaluation. A 26.8 kg·m² input shaft (39 t at the road in first gear) has the feedforward
+/// alone past full throttle while the trace accelerates, and WMTC part 1 in B with it
+/// (μ_s = 0.315) unsaturates at 461.9696 s with the share crossing 1 inside a 0.36 s step:
+/// with the branch read from the values, the rate's kink there put the unsaturation 0.25 ms
+/// late and every later event up to 5e-4 s off its 1e-12 reference (random overrides against
+/// their references, seed 41, 2026-12-25). The trace misses from 530 to 540 s, ridden to
+/// 540 s, stand in for them: each within 1e-6 s of the reference's (5.8e-6 s off with the
+/// branch read from the values).
 #[test]
 fn the_windup_branch_is_a_located_crossing() {
     let sets = [
