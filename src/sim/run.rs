@@ -2128,6 +2128,31 @@ mod tests {
         );
     }
 
+    /// The stretches between neighbouring samples (s, g, |ė|) that may graze zero, taken in
+    /// time order whatever order they come in, by hand with |ė| = 1 m/s² over a 1 s step:
+    /// (0, 0.5) has g_a + g_b = 1.01 against 2·1·0.5 = 1.0, no; (0.5, 0.6) 0.02 against 0.2,
+    /// yes; (0.6, 1) 1.01 against 0.8, no. None at all where every sample is far off.
+    #[test]
+    fn the_stretches_that_may_graze_are_those_the_bound_allows() {
+        let samples = [
+            (0.6, 0.01, 1.0),
+            (0.0, 1.0, 1.0),
+            (1.0, 1.0, 1.0),
+            (0.5, 0.01, 1.0),
+        ];
+        let fill = |out: &mut [(f64, f64, f64); MAX_SAMPLES]| {
+            out[..4].copy_from_slice(&samples);
+            4
+        };
+        let found = graze_stretches(fill, 1.0).map(|g| g.iter().copied().collect::<Vec<_>>());
+        assert_eq!(found, Some(vec![(0.5, 0.6)]));
+        let far = |out: &mut [(f64, f64, f64); MAX_SAMPLES]| {
+            out[..3].copy_from_slice(&[(0.0, 1.0, 1.0), (0.5, 1.0, 1.0), (1.0, 1.0, 1.0)]);
+            3
+        };
+        assert!(graze_stretches(far, 1.0).is_none());
+    }
+
     /// Golden-section search finds a dip of (s − 0.3)² − w² below zero on [0, 1] for a half
     /// width w of 1e-3 and of 1e-7 (its 40 iterations narrow the bracket to 4e-9), at a point
     /// within it, and nothing where the parabola stays above zero or the dip is outside.
