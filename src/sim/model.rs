@@ -464,6 +464,14 @@ impl Model<'_> {
         r.error - side * feedback / (ki * RIDER_TRACKING_S)
     }
 
+    /// The road distance per radian of the driven shaft on a drive cycle, r_r/n2, m/rad (so
+    /// also the vehicle's speed per rad/s of ω2); 0 without one.
+    pub(super) fn metres_per_driven_rad(&self) -> f64 {
+        self.cycle().map_or(0.0, |c| {
+            c.scooter.rear_wheel_radius / self.sys.gearbox.second_ratio
+        })
+    }
+
     /// Whether the rider's integral winds (k_i > 0, on a drive cycle): the anti-windup's
     /// branches, and their guards, exist only then.
     pub(super) fn winds_up(&self) -> bool {

@@ -347,6 +347,45 @@ const _: () = assert!(
     "the ends and Verner's 13 inside stages"
 );
 
+/// The rate of a rider's speed error ė = dv_trace/dt − k·ω̇2 (m/s²) in magnitude, for the
+/// trace's slope and k, the speed per driven-shaft rad/s (`(slope, k)`), at a driven-shaft
+/// acceleration `a`, rad/s².
+fn error_rate((slope, k): (f64, f64), a: f64) -> f64 {
+    (slope - k * a).abs()
+}
+
+/// The least value of the trace miss over a step's samples and the fastest its speed error can
+/// change there ([`error_rate`]): from the guard at both ends `g`, the driven shaft's
+/// acceleration there `a_ends`, and each inside stage's (e², ω̇2). The guard is monotone in e²
+/// (`miss` reads it), so its least value is at the stages' least or largest e²; |ė| is convex in
+/// ω̇2, so it is largest at one of their extremes. Comparisons rather than `f64::min`, which
+/// also orders NaN and costs twice as much here: a NaN only leaves the extremes as they were.
+fn miss_extremes(
+    miss: impl Fn(f64) -> f64,
+    g: (f64, f64),
+    a_ends: (f64, f64),
+    stages: impl Iterator<Item = (f64, f64)>,
+    rate_of: (f64, f64),
+) -> (f64, f64) {
+    let extend = |(lo, hi): &mut (f64, f64), x: f64| {
+        if x < *lo {
+            *lo = x;
+        }
+        if x > *hi {
+            *hi = x;
+        }
+    };
+    let (mut e2, mut a) = ((f64::INFINITY, 0.0), (a_ends.0, a_ends.0));
+    extend(&mut a, a_ends.1);
+    for (e2_i, a_i) in stages {
+        extend(&mut e2, e2_i);
+        extend(&mut a, a_i);
+    }
+    let least = g.0.min(g.1).min(miss(e2.0)).min(miss(e2.1));
+    let fastest = error_rate(rate_of, a.0).max(error_rate(rate_of, a.1));
+    (least, fastest)
+}
+
 /// Whether the trace miss can reach zero between two samples `(s, g, |ė|)` a fraction `ds`
 /// of a step of `h` s apart (g the guard, ė the speed error's rate there, m/s²). The guard
 /// is ±(|e| − tol), so it changes at |ė|; while ė is monotone between the two (a stretch
@@ -746,9 +785,7 @@ impl Run<'_> {
     fn close_lap(&mut self) {
         let y = &self.y;
         let lap = self.lap;
-        let to_m = self.model.cycle().map_or(0.0, |c| {
-            c.scooter.rear_wheel_radius / self.model.sys.gearbox.second_ratio
-        });
+        let to_m = self.model.metres_per_driven_rad();
         self.laps.push(LapSummary {
             start: lap.start,
             end: self.t,
@@ -1474,35 +1511,22 @@ impl Run<'_> {
         // WMTC part 1 in A with a 0.01 km/h tolerance).
         let taken = lp.taken == Some((step.t0, PRECEDENCE[MISS]));
         let g0 = if taken { f64::INFINITY } else { g0 };
-        let to_speed = c.scooter.rear_wheel_radius / self.model.sys.gearbox.second_ratio;
-        // The trace's slope is one over the step: its points are breakpoints.
-        let slope = c.trace.slope(ctx.phase, step.t0 + 0.5 * step.h);
-        let rate = |f: &State| (slope - to_speed * f[st::OMEGA2]).abs();
+        // ė = dv_trace/dt − k·ω̇2, with k the speed per driven-shaft rad/s; the trace's slope
+        // is one over the step (its points, and its span's ends, are breakpoints).
+        let rate_of = (
+            c.trace.slope(ctx.phase, step.t0),
+            self.model.metres_per_driven_rad(),
+        );
+        let rate = |f: &State| error_rate(rate_of, f[st::OMEGA2]);
         let (nodes, stages) = lp.stepper.inside_stages();
-        // The least sample and the fastest rate, from the stages' extremes: the guard is
-        // monotone in e², the rate's magnitude largest at an extreme of ω̇2.
-        // (Comparisons rather than `f64::min`, which also orders NaN, and costs twice as much
-        // here: a NaN only leaves the extremes as they were, and a stretch with one fails
-        // `may_graze`.)
-        let (mut e2, mut a2) = ((f64::INFINITY, 0.0), (lp.f0[st::OMEGA2], lp.f0[st::OMEGA2]));
-        let extend = |(lo, hi): &mut (f64, f64), x: f64| {
-            if x < *lo {
-                *lo = x;
-            }
-            if x > *hi {
-                *hi = x;
-            }
-        };
-        extend(&mut a2, step.f1[st::OMEGA2]);
-        for k in stages {
-            extend(&mut e2, k[st::SQUARED_ERROR]);
-            extend(&mut a2, k[st::OMEGA2]);
-        }
         let miss = |e2: f64| RiderGuard::miss(&self.model, ctx, e2.sqrt());
-        let least = g0.min(g1).min(miss(e2.0)).min(miss(e2.1));
-        let fastest = (slope - to_speed * a2.0)
-            .abs()
-            .max((slope - to_speed * a2.1).abs());
+        let (least, fastest) = miss_extremes(
+            miss,
+            (g0, g1),
+            (lp.f0[st::OMEGA2], step.f1[st::OMEGA2]),
+            stages.iter().map(|k| (k[st::SQUARED_ERROR], k[st::OMEGA2])),
+            rate_of,
+        );
         // Two neighbours sum to at least twice the least sample, and their rates are at most
         // the fastest, a whole step apart at most (NaN: not).
         let reachable = least < fastest * step.h;
@@ -2151,6 +2175,41 @@ mod tests {
             3
         };
         assert!(graze_stretches(far, 1.0).is_none());
+    }
+
+    /// The trace miss's least sample and its error's fastest rate over a step, by hand: a
+    /// guard 0.5 − |e| (a 0.5 m/s tolerance, not missing) at 0.45 and 0.42 at the ends, stages
+    /// with e² = 0.04, 0.09 and 0.01 (|e| = 0.2, 0.3, 0.1), so the least is 0.5 − 0.3 = 0.2;
+    /// ω̇2 of 0 and 3 at the ends and 1, −2 and 0.5 at the stages, with a trace slope of
+    /// 0.2 m/s² and 0.1 m per rad: |0.2 − 0.1·(−2)| = 0.4 and |0.2 − 0.1·3| = 0.1, so the
+    /// fastest is 0.4, from the least ω̇2; and with the ends' 3 as the stages' least instead
+    /// (all stages at 4), |0.2 − 0.1·4| = 0.2 beats |0.2 − 0.3| = 0.1.
+    #[test]
+    fn the_miss_bound_reads_the_least_sample_and_the_fastest_rate() {
+        assert_eq!(error_rate((0.2, 0.1), -2.0), 0.4);
+        let miss = |e2: f64| 0.5 - e2.sqrt();
+        let stages = [(0.04, 1.0), (0.09, -2.0), (0.01, 0.5)];
+        let (least, fastest) = miss_extremes(
+            miss,
+            (0.45, 0.42),
+            (0.0, 3.0),
+            stages.into_iter(),
+            (0.2, 0.1),
+        );
+        assert!(
+            (least - 0.2).abs() < 1e-15 && (fastest - 0.4).abs() < 1e-15,
+            "{least} {fastest}"
+        );
+        let high = [(0.04, 4.0), (0.04, 4.0)];
+        let (least, fastest) =
+            miss_extremes(miss, (0.45, 0.42), (3.0, 3.0), high.into_iter(), (0.2, 0.1));
+        assert!(
+            (least - 0.3).abs() < 1e-15 && (fastest - 0.2).abs() < 1e-15,
+            "{least} {fastest}"
+        );
+        let (least, _) =
+            miss_extremes(miss, (0.05, 0.42), (0.0, 0.0), high.into_iter(), (0.2, 0.1));
+        assert_eq!(least, 0.05, "an end's guard below every stage's");
     }
 
     /// Golden-section search finds a dip of (s − 0.3)² − w² below zero on [0, 1] for a half

@@ -3141,6 +3141,22 @@ fn the_windup_guards_are_armed_only_where_the_branch_matters() {
     }
 }
 
+/// The road distance per driven-shaft radian is r_r/n2: a 250 mm wheel behind a second gear of
+/// 5 rides 0.05 m per radian; a launch scene, with no road, 0.
+#[test]
+fn the_distance_per_driven_radian_is_the_wheel_over_the_second_gear() {
+    use super::model::Model;
+    let sets = ["load.rear_wheel_radius_mm=250", "gearbox.second_ratio=5"];
+    let s = with_sets("wmtc_part1_config_a.toml", &sets);
+    let m = Model::new(&s.system, s.sim.tolerances.max_step);
+    assert_eq!(m.metres_per_driven_rad(), 0.05);
+    let p = scene("paper_config_a.toml");
+    assert_eq!(
+        Model::new(&p.system, p.sim.tolerances.max_step).metres_per_driven_rad(),
+        0.0
+    );
+}
+
 /// The windup's branch follows the values after a change of context, except the flag whose
 /// own guard just fired: with a 26.8 kg·m² input shaft the feedforward alone asks for more than
 /// full throttle while the gentle trace accelerates ahead (t = 5 s: u_ff = 1.43), so the rider saturates
