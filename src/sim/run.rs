@@ -463,10 +463,13 @@ fn leaning_stretch(samples: &mut [(f64, f64)]) -> Option<(f64, f64)> {
 }
 
 /// The first point of [a, b] that golden-section search for the least value of `g` finds at or
-/// below zero, within `iterations` (each narrows the bracket by 0.618).
-fn golden_dip(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> Option<f64> {
+/// below zero, within `iterations` (each narrows the bracket by 0.618), with `g` there.
+fn golden_dip(g: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> Option<(f64, f64)> {
     let probes = golden(|s| -g(s), (a, b), iterations, |v| v >= 0.0);
-    probes.into_iter().find(|&(_, v)| v >= 0.0).map(|(x, _)| x)
+    probes
+        .into_iter()
+        .find(|&(_, v)| v >= 0.0)
+        .map(|(x, v)| (x, -v))
 }
 
 /// What the guards read of the rider's command and of the dynamics ([`Noted`]) at the latest
@@ -1119,7 +1122,9 @@ impl Run<'_> {
         let (dips, lean) = self.stage_dips(&ctx, lp, (&g1s, &step));
         // Also where a stage saw the miss at or below zero: the dense output may not confirm
         // it at the nodes, and the dip is then sought between the samples.
-        let grazes = self.miss_grazes(&ctx, lp, (&g1s, &step));
+        // The guard whose crossing was taken at this step's start, if one was.
+        let taken = lp.taken.filter(|&(t, _)| t == step.t0).map(|(_, g)| g);
+        let grazes = self.miss_grazes(&ctx, lp, (&g1s, &step), taken);
         self.steps += 1;
         self.within_step_limit(lp)?;
         // A thermal node that turns from warming to cooling within the step peaks inside it;
@@ -1164,10 +1169,7 @@ impl Run<'_> {
                 lean,
                 nodes: lp.stepper.inside_stages().0,
             },
-            (
-                &lp.spent,
-                lp.taken.filter(|&(t, _)| t == step.t0).map(|(_, g)| g),
-            ),
+            (&lp.spent, taken),
             lp.tracing.then_some(&mut lp.root_trace),
         );
         // The step cut at the crossing, a copy made only where there is one (a step is ten
@@ -1499,6 +1501,7 @@ impl Run<'_> {
         ctx: &Ctx,
         lp: &Loop,
         (g1, step): (&GuardValues, &Step<{ st::N }>),
+        taken: Option<Guard>,
     ) -> Option<Grazes> {
         let c = self.model.cycle()?;
         let (g0, g1) = (lp.g0[MISS], g1[MISS]);
@@ -1509,8 +1512,11 @@ impl Run<'_> {
         // the start is rounding: the first stretch is then not searched (its root had been
         // found again 5e-13 s on, and a third 1.3e-12 s after that, in a 1e-12 reference of
         // WMTC part 1 in A with a 0.01 km/h tolerance).
-        let taken = lp.taken == Some((step.t0, PRECEDENCE[MISS]));
-        let g0 = if taken { f64::INFINITY } else { g0 };
+        let g0 = if taken == Some(PRECEDENCE[MISS]) {
+            f64::INFINITY
+        } else {
+            g0
+        };
         // ė = dv_trace/dt − k·ω̇2, with k the speed per driven-shaft rad/s; the trace's slope
         // is one over the step (its points, and its span's ends, are breakpoints).
         let rate_of = (
@@ -1657,27 +1663,22 @@ impl Run<'_> {
             let bracket = ((0.0, g0[k]), dip);
             locate(&mut first, &mut trace, guard, bracket);
         }
-        // A graze of the trace miss between two samples ([`Run::miss_grazes`]): where the
-        // dense output's least value in that stretch is at or below zero, it is a dip as a
-        // stage's would be; the earliest stretch with one is the one to locate.
-        let miss = PRECEDENCE[MISS];
-        if let Some(grazes) = grazes.filter(|_| !skip.contains(&miss)) {
-            let dip = grazes
-                .iter()
-                .find_map(|&(a, b)| golden_dip(|s| guard_at(miss, s), a, b, GRAZE_ITERATIONS));
-            if let Some(s) = dip {
-                let bracket = ((0.0, g0[MISS]), (s, guard_at(miss, s)));
-                locate(&mut first, &mut trace, miss, bracket);
-            }
-        }
-        // A guard of the dynamics whose least sample leans towards zero ([`leaning_stretch`]):
-        // where the dense output's least value around it is at or below zero, it is a dip too.
-        if let Some(Lean { k, stretch: (a, b) }) = lean
-            && !skip.contains(&PRECEDENCE[k])
-            && let Some(s) = golden_dip(|s| guard_at(PRECEDENCE[k], s), a, b, GRAZE_ITERATIONS)
-        {
-            let bracket = ((0.0, g0[k]), (s, guard_at(PRECEDENCE[k], s)));
-            locate(&mut first, &mut trace, PRECEDENCE[k], bracket);
+        // A dip between two samples, found on the dense output: of the trace miss in the
+        // earliest stretch that may graze zero ([`Run::miss_grazes`]), of a guard of the
+        // dynamics around its least sample ([`leaning_stretch`]); each is located as a
+        // stage's would be.
+        let dip_in = |k: usize, (a, b): (f64, f64)| {
+            let dip = golden_dip(|s| guard_at(PRECEDENCE[k], s), a, b, GRAZE_ITERATIONS);
+            dip.map(|d| (k, d))
+        };
+        let searched = |k: usize| !skip.contains(&PRECEDENCE[k]);
+        let graze = (grazes.filter(|_| searched(MISS)))
+            .and_then(|g| g.iter().find_map(|&stretch| dip_in(MISS, stretch)));
+        let leaning = lean
+            .filter(|l| searched(l.k))
+            .and_then(|l| dip_in(l.k, l.stretch));
+        for (k, dip) in graze.into_iter().chain(leaning) {
+            locate(&mut first, &mut trace, PRECEDENCE[k], ((0.0, g0[k]), dip));
         }
         // A guard above zero at both ends may still dip below it inside the step (the rider's
         // command off its limit and back within one step). Where another guard cuts the step
@@ -2219,7 +2220,7 @@ mod tests {
     fn golden_search_finds_a_narrow_dip() {
         for w in [1e-3, 1e-7] {
             let g = |s: f64| (s - 0.3) * (s - 0.3) - w * w;
-            let found = golden_dip(g, 0.0, 1.0, GRAZE_ITERATIONS);
+            let found = golden_dip(g, 0.0, 1.0, GRAZE_ITERATIONS).map(|(s, _)| s);
             assert!(
                 found.is_some_and(|s| g(s) <= 0.0 && (s - 0.3).abs() <= w),
                 "{found:?}"
